@@ -1,0 +1,13 @@
+//! `server`: the embedded, rcssserver-compatible soccer server.
+//!
+//! Module map:
+//! - [`sim`]: the sans-io simulation core: world state, physics, referee, play modes.
+//!   A pure step of (state, commands, seeded rng); no I/O, no clock.
+//! - [`percept`]: percept generation (see, sense_body, hear, see_global, fullstate) as
+//!   pure functions.
+//! - [`net`]: the UDP front end (ports 6000/6001/6002, per-client reply ports), client
+//!   sessions, synch and real-time loops.
+
+pub mod net;
+pub mod percept;
+pub mod sim;

@@ -1,0 +1,1 @@
+//! Percept generation (being written).

@@ -1,0 +1,1 @@
+//! The sans-io simulation core (being written).
