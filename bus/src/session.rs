@@ -1,0 +1,579 @@
+//! The zenoh team bus: one session per node, authenticated and shaped.
+//!
+//! A [`TeamBus`] subscribes to `lockerroom/<team>/**` once, and every sample goes through
+//! the same pipeline, on the caller's thread, when the caller asks for messages:
+//!
+//! ```text
+//! zenoh callback --(bounded queue; overflow counted)--> Verifier (magic, version, HMAC,
+//!   team and key, replay) --> payload decode (team messages) --> Shaper (receiver side:
+//!   range, q, rate, latency) --> team inbox (Transport::receive) | control inbox
+//!   (TeamBus::receive_control)
+//! ```
+//!
+//! Publishing goes through the sender side of the same [`Shaper`] and is signed with the
+//! team key. The coach serves the current agreement from a queryable on
+//! `lockerroom/<team>/agreement`, each reply freshly signed, so a player that starts late
+//! or restarts fetches it with [`TeamBus::fetch_agreement`]. The queryable is recovery
+//! traffic between coach and player, as DESIGN.md prescribes, and is not shaped.
+//!
+//! zenoh needs a multi-thread tokio runtime: create the bus inside one.
+
+use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use config::comms::MessageKind;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use zenoh::Wait;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::Locality;
+
+use crate::auth::TeamKey;
+use crate::counters::{Counters, DropReason};
+use crate::envelope::{Envelope, decode_payload, encode_payload};
+use crate::error::BusError;
+use crate::keys::{Sender, TeamKeys, TeamName};
+use crate::replay::DEFAULT_CYCLE_WINDOW;
+use crate::say::{SayCodec, TeamMessage};
+use crate::settings::BusConfig;
+use crate::shaping::{Arriving, KindSet, Outgoing, Shaper, ShapingConfig};
+use crate::transport::{Heard, Outcome, SendContext, Transport};
+use crate::verify::{Rejection, Verifier, log_rejection};
+
+/// A message delivered to the agent, with the key it came on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Received {
+    /// The key expression.
+    pub key: String,
+    /// The authenticated envelope.
+    pub envelope: Envelope,
+}
+
+impl Received {
+    /// The payload as `T`.
+    pub fn decode<T: DeserializeOwned>(&self) -> Result<T, BusError> {
+        decode_payload(&self.envelope.payload)
+    }
+}
+
+/// Options of a [`TeamBus`] beyond where and who.
+#[derive(Debug, Clone)]
+pub struct BusOptions {
+    /// The shaping (from the agreement and the flags).
+    pub shaping: ShapingConfig,
+    /// The replay cycle window (see [`crate::replay`]).
+    pub replay_cycle_window: u32,
+    /// Samples buffered between the zenoh callback and the next poll; more are dropped
+    /// and counted as overflow, so a flood can neither block zenoh nor grow memory.
+    pub queue_capacity: usize,
+}
+
+impl BusOptions {
+    /// Defaults around `shaping`: a 100-cycle replay window and 4096 queued samples.
+    pub fn new(shaping: ShapingConfig) -> Self {
+        BusOptions {
+            shaping,
+            replay_cycle_window: DEFAULT_CYCLE_WINDOW,
+            queue_capacity: 4096,
+        }
+    }
+}
+
+/// What a node stamps and signs its envelopes with; shared with the queryable callback.
+struct Signer {
+    key: TeamKey,
+    team: TeamName,
+    me: Sender,
+    epoch: u64,
+    seq: AtomicU64,
+    ctx: Mutex<SendContext>,
+}
+
+impl Signer {
+    fn context(&self) -> SendContext {
+        match self.ctx.lock() {
+            Ok(c) => *c,
+            Err(p) => *p.into_inner(),
+        }
+    }
+
+    fn seal(&self, kind: MessageKind, payload: Vec<u8>) -> Result<Vec<u8>, BusError> {
+        let ctx = self.context();
+        Envelope {
+            team: self.team.clone(),
+            sender: self.me,
+            epoch: self.epoch,
+            seq: self.seq.fetch_add(1, Ordering::Relaxed),
+            cycle: ctx.cycle,
+            play_mode: ctx.play_mode,
+            kind,
+            position: ctx.position,
+            payload,
+        }
+        .seal(&self.key)
+    }
+}
+
+enum Item {
+    Team(Heard),
+    Control(Received),
+}
+
+type Sample = (String, Vec<u8>);
+
+/// One node's connection to its team's bus.
+pub struct TeamBus {
+    session: zenoh::Session,
+    keys: TeamKeys,
+    signer: Arc<Signer>,
+    verifier: Verifier,
+    shaper: Shaper<Item>,
+    _subscriber: zenoh::pubsub::Subscriber<()>,
+    rx: tokio::sync::mpsc::Receiver<Sample>,
+    overflow: Arc<AtomicU64>,
+    publishers: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+    team_inbox: VecDeque<Heard>,
+    control_inbox: VecDeque<Received>,
+    served: Arc<Mutex<Option<Vec<u8>>>>,
+    queryable: Option<zenoh::query::Queryable<()>>,
+}
+
+impl TeamBus {
+    /// Opens a zenoh session from `config` and joins `team`'s bus as `me`.
+    pub async fn open(
+        config: &BusConfig,
+        team: TeamName,
+        me: Sender,
+        key: TeamKey,
+        options: BusOptions,
+    ) -> Result<TeamBus, BusError> {
+        let session = zenoh::open(config.to_zenoh()?)
+            .await
+            .map_err(BusError::zenoh)?;
+        Self::with_session(session, team, me, key, options).await
+    }
+
+    /// Joins `team`'s bus as `me` over an existing session.
+    pub async fn with_session(
+        session: zenoh::Session,
+        team: TeamName,
+        me: Sender,
+        key: TeamKey,
+        options: BusOptions,
+    ) -> Result<TeamBus, BusError> {
+        let keys = TeamKeys::new(team.clone());
+        let (tx, rx) = tokio::sync::mpsc::channel::<Sample>(options.queue_capacity.max(1));
+        let overflow = Arc::new(AtomicU64::new(0));
+        let ov = overflow.clone();
+        let subscriber = session
+            .declare_subscriber(keys.all())
+            .allowed_origin(Locality::Remote)
+            .callback(move |sample| {
+                let key = sample.key_expr().as_str().to_owned();
+                let bytes = sample.payload().to_bytes().into_owned();
+                if tx.try_send((key, bytes)).is_err() {
+                    ov.fetch_add(1, Ordering::Relaxed);
+                }
+            })
+            .await
+            .map_err(BusError::zenoh)?;
+        let epoch = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_millis() as u64);
+        let signer = Arc::new(Signer {
+            key: key.clone(),
+            team: team.clone(),
+            me,
+            epoch,
+            seq: AtomicU64::new(0),
+            ctx: Mutex::new(SendContext::default()),
+        });
+        tracing::info!(team = %team, sender = %me, epoch, "joined the team bus");
+        Ok(TeamBus {
+            verifier: Verifier::new(team, key, options.replay_cycle_window),
+            shaper: Shaper::new(options.shaping, me),
+            session,
+            keys,
+            signer,
+            _subscriber: subscriber,
+            rx,
+            overflow,
+            publishers: HashMap::new(),
+            team_inbox: VecDeque::new(),
+            control_inbox: VecDeque::new(),
+            served: Arc::new(Mutex::new(None)),
+            queryable: None,
+        })
+    }
+
+    /// The zenoh session (to declare more, or to share it).
+    pub fn session(&self) -> &zenoh::Session {
+        &self.session
+    }
+
+    /// The team's keys.
+    pub fn keys(&self) -> &TeamKeys {
+        &self.keys
+    }
+
+    /// Who this node is.
+    pub fn me(&self) -> Sender {
+        self.signer.me
+    }
+
+    /// Sets the cycle, play mode and position stamped on what this node sends, and used
+    /// for the range limit on what it receives. Call it every cycle.
+    pub fn set_context(&mut self, ctx: SendContext) {
+        self.shaper.handle_tick(ctx.cycle, ctx.play_mode);
+        self.shaper.set_position(ctx.position);
+        match self.signer.ctx.lock() {
+            Ok(mut c) => *c = ctx,
+            Err(p) => *p.into_inner() = ctx,
+        }
+    }
+
+    /// The context last set.
+    pub fn context(&self) -> SendContext {
+        self.signer.context()
+    }
+
+    /// This node's counters; overflow of the receive queue is counted as received and
+    /// dropped.
+    pub fn counters(&self) -> Counters {
+        let mut c = *self.shaper.counters();
+        let ov = self.overflow.load(Ordering::Relaxed);
+        c.received += ov;
+        c.receive_dropped.overflow += ov;
+        c
+    }
+
+    /// Publishes `payload` as a message of `kind`, through the sender-side shaping (its
+    /// size is its encoded length in bytes). Team messages go through
+    /// [`Transport::publish`] instead, which sizes them in say characters.
+    pub fn publish<T: Serialize + ?Sized>(
+        &mut self,
+        kind: MessageKind,
+        payload: &T,
+    ) -> Result<Outcome, BusError> {
+        let bytes = encode_payload(payload)?;
+        let size = bytes.len();
+        self.publish_encoded(kind, bytes, size)
+    }
+
+    fn publish_encoded(
+        &mut self,
+        kind: MessageKind,
+        payload: Vec<u8>,
+        size: usize,
+    ) -> Result<Outcome, BusError> {
+        let ctx = self.context();
+        let out = Outgoing {
+            kind,
+            cycle: ctx.cycle,
+            play_mode: ctx.play_mode,
+            size,
+        };
+        if let Err(r) = self.shaper.handle_send(&out) {
+            return Ok(Outcome::Dropped(r));
+        }
+        let key = self.keys.for_message(self.signer.me, kind);
+        let bytes = self.signer.seal(kind, payload)?;
+        self.put(key, bytes, kind)?;
+        Ok(Outcome::Sent)
+    }
+
+    /// Publishes telemetry on `lockerroom/<team>/telemetry/<me>/<topic>`. Telemetry is
+    /// for tools and experiments, not for teammates: it is not shaped and a [`TeamBus`]
+    /// never delivers it.
+    pub fn publish_telemetry<T: Serialize + ?Sized>(
+        &mut self,
+        topic: &str,
+        payload: &T,
+    ) -> Result<(), BusError> {
+        let key = self.keys.telemetry(self.signer.me, topic)?;
+        let bytes = self
+            .signer
+            .seal(MessageKind::Telemetry, encode_payload(payload)?)?;
+        self.put(key, bytes, MessageKind::Telemetry)
+    }
+
+    fn put(&mut self, key: String, bytes: Vec<u8>, kind: MessageKind) -> Result<(), BusError> {
+        if !self.publishers.contains_key(&key) {
+            // Sync-point traffic must not be lost to congestion; in-play traffic may be
+            // (that is the PTS model), and must never stall the agent.
+            let control = !KindSet::SAY.contains(kind) && kind != MessageKind::Telemetry;
+            let publisher = self
+                .session
+                .declare_publisher(key.clone())
+                .allowed_destination(Locality::Remote)
+                .express(true)
+                .congestion_control(if control {
+                    CongestionControl::Block
+                } else {
+                    CongestionControl::Drop
+                })
+                .priority(if control {
+                    Priority::InteractiveHigh
+                } else {
+                    Priority::DEFAULT
+                })
+                .wait()
+                .map_err(BusError::zenoh)?;
+            self.publishers.insert(key.clone(), publisher);
+        }
+        match self.publishers.get(&key) {
+            Some(p) => p.put(bytes).wait().map_err(BusError::zenoh),
+            None => Err(BusError::Zenoh(format!("no publisher for {key}"))),
+        }
+    }
+
+    /// Publishes `agreement` and serves it from the queryable from now on (the coach).
+    pub fn serve_agreement<T: Serialize + ?Sized>(
+        &mut self,
+        agreement: &T,
+    ) -> Result<Outcome, BusError> {
+        let payload = encode_payload(agreement)?;
+        match self.served.lock() {
+            Ok(mut s) => *s = Some(payload.clone()),
+            Err(p) => *p.into_inner() = Some(payload.clone()),
+        }
+        if self.queryable.is_none() {
+            let signer = self.signer.clone();
+            let served = self.served.clone();
+            let key = self.keys.agreement();
+            let reply_key = key.clone();
+            let q = self
+                .session
+                .declare_queryable(key)
+                .callback(move |query| {
+                    let payload = match served.lock() {
+                        Ok(s) => s.clone(),
+                        Err(p) => p.into_inner().clone(),
+                    };
+                    let Some(payload) = payload else { return };
+                    let sent = signer.seal(MessageKind::Agreement, payload).and_then(|b| {
+                        query
+                            .reply(reply_key.clone(), b)
+                            .wait()
+                            .map_err(BusError::zenoh)
+                    });
+                    if let Err(e) = sent {
+                        tracing::warn!(error = %e, "could not answer an agreement query");
+                    }
+                })
+                .wait()
+                .map_err(BusError::zenoh)?;
+            self.queryable = Some(q);
+        }
+        let size = payload.len();
+        self.publish_encoded(MessageKind::Agreement, payload, size)
+    }
+
+    /// Asks the coach's queryable for the current agreement, waiting up to `timeout`.
+    /// The reply is authenticated like any message; `None` if no valid reply came.
+    pub async fn fetch_agreement(
+        &mut self,
+        timeout: Duration,
+    ) -> Result<Option<Received>, BusError> {
+        let key = self.keys.agreement();
+        let replies = self
+            .session
+            .get(key.as_str())
+            .timeout(timeout)
+            .await
+            .map_err(BusError::zenoh)?;
+        let now = self.context().cycle;
+        while let Ok(reply) = replies.recv_async().await {
+            let sample = match reply.result() {
+                Ok(s) => s,
+                Err(e) => {
+                    tracing::debug!(error = ?e, "agreement query error reply");
+                    continue;
+                }
+            };
+            let k = sample.key_expr().as_str().to_owned();
+            let bytes = sample.payload().to_bytes();
+            self.shaper.counters_mut().received += 1;
+            match self.verifier.verify(&k, &bytes, Some(now)) {
+                Ok(env) if env.kind == MessageKind::Agreement => {
+                    self.shaper.counters_mut().delivered += 1;
+                    return Ok(Some(Received {
+                        key: k,
+                        envelope: env,
+                    }));
+                }
+                Ok(env) => self.refuse(
+                    &k,
+                    Rejection {
+                        reason: DropReason::AuthFailure,
+                        detail: format!("a {} reply to an agreement query", env.kind.as_str()),
+                    },
+                ),
+                Err(r) => self.refuse(&k, r),
+            }
+        }
+        Ok(None)
+    }
+
+    fn refuse(&mut self, key: &str, r: Rejection) {
+        let c = self.shaper.counters_mut();
+        let n = c.receive_dropped.add(r.reason);
+        log_rejection(key, &r, n);
+    }
+
+    /// Waits until a subscriber of another node matches this team's keys, so that what
+    /// is published next is not lost to a connection still being set up. `false` on
+    /// timeout.
+    pub async fn wait_for_subscribers(&self, timeout: Duration) -> Result<bool, BusError> {
+        let probe = self
+            .session
+            .declare_publisher(self.keys.sync())
+            .allowed_destination(Locality::Remote)
+            .await
+            .map_err(BusError::zenoh)?;
+        let listener = probe.matching_listener().await.map_err(BusError::zenoh)?;
+        if probe
+            .matching_status()
+            .await
+            .map_err(BusError::zenoh)?
+            .matching()
+        {
+            return Ok(true);
+        }
+        let wait = async {
+            while let Ok(s) = listener.recv_async().await {
+                if s.matching() {
+                    return true;
+                }
+            }
+            false
+        };
+        Ok(tokio::time::timeout(timeout, wait).await.unwrap_or(false))
+    }
+
+    /// Waits up to `timeout` for at least one sample from the network and takes in all
+    /// that are queued. `false` on timeout. For loops that block on the bus (benchmarks,
+    /// tools); an agent polls once per cycle instead.
+    pub async fn wait_incoming(&mut self, timeout: Duration) -> bool {
+        match tokio::time::timeout(timeout, self.rx.recv()).await {
+            Ok(Some((key, bytes))) => {
+                self.ingest(key, bytes);
+                self.pump();
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The sync-point and coach messages (agreement, formation, sync) deliverable at
+    /// `cycle`.
+    pub fn receive_control(&mut self, cycle: u32) -> Vec<Received> {
+        self.pump_until(cycle);
+        self.control_inbox.drain(..).collect()
+    }
+
+    fn pump_until(&mut self, cycle: u32) {
+        self.pump();
+        while let Some(a) = self.shaper.poll_deliver(cycle) {
+            match a.message {
+                Item::Team(h) => self.team_inbox.push_back(h),
+                Item::Control(r) => self.control_inbox.push_back(r),
+            }
+        }
+    }
+
+    fn pump(&mut self) {
+        while let Ok((key, bytes)) = self.rx.try_recv() {
+            self.ingest(key, bytes);
+        }
+    }
+
+    fn ingest(&mut self, key: String, bytes: Vec<u8>) {
+        if self.keys.is_telemetry(&key) {
+            return;
+        }
+        let now = self.context().cycle;
+        let env = match self.verifier.verify(&key, &bytes, Some(now)) {
+            Ok(env) => env,
+            Err(r) => {
+                self.shaper.counters_mut().received += 1;
+                self.refuse(&key, r);
+                return;
+            }
+        };
+        if env.sender == self.signer.me && env.epoch == self.signer.epoch {
+            return; // our own message, looped back
+        }
+        let item = if KindSet::SAY.contains(env.kind) {
+            match decode_payload::<TeamMessage>(&env.payload) {
+                Ok(m) if m.kind() == env.kind => Item::Team(Heard {
+                    from: env.sender,
+                    sent_cycle: env.cycle,
+                    position: env.position,
+                    message: m,
+                }),
+                other => {
+                    self.shaper.counters_mut().received += 1;
+                    let detail = match other {
+                        Ok(m) => format!(
+                            "a {} message on a {} key",
+                            m.kind().as_str(),
+                            env.kind.as_str()
+                        ),
+                        Err(e) => e.to_string(),
+                    };
+                    let r = Rejection {
+                        reason: DropReason::DecodeError,
+                        detail,
+                    };
+                    self.refuse(&key, r);
+                    return;
+                }
+            }
+        } else {
+            Item::Control(Received {
+                key: key.clone(),
+                envelope: env.clone(),
+            })
+        };
+        let arriving = Arriving {
+            from: env.sender,
+            kind: env.kind,
+            cycle: env.cycle,
+            play_mode: env.play_mode,
+            position: env.position,
+            message: item,
+        };
+        if let Err(r) = self.shaper.handle_receive(now, arriving) {
+            tracing::trace!(key, reason = ?r, "shaped out");
+        }
+    }
+
+    /// Closes the session.
+    pub async fn close(self) -> Result<(), BusError> {
+        drop(self.queryable);
+        self.session.close().await.map_err(BusError::zenoh)
+    }
+}
+
+impl Transport for TeamBus {
+    fn publish(&mut self, msg: &TeamMessage, ctx: &SendContext) -> Result<Outcome, BusError> {
+        self.set_context(*ctx);
+        let payload = encode_payload(msg)?;
+        // Sized in say characters, so the rcss profile's `say_msg_size` means the same
+        // over zenoh as over rcssserver.
+        let size = SayCodec::encoded_len(msg).unwrap_or(payload.len());
+        self.publish_encoded(msg.kind(), payload, size)
+    }
+
+    fn receive(&mut self, cycle: u32) -> Vec<Heard> {
+        self.pump_until(cycle);
+        self.team_inbox.drain(..).collect()
+    }
+
+    fn counters(&self) -> Counters {
+        TeamBus::counters(self)
+    }
+}
