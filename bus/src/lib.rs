@@ -43,6 +43,7 @@ pub mod transport;
 pub mod verify;
 
 pub use args::BusArgs;
+pub use config::comms::{MessageKind, ProfileName, ShapingParams};
 pub use auth::TeamKey;
 pub use counters::{Counters, DropCounts, DropReason};
 pub use envelope::{Envelope, PlayMode};
