@@ -43,8 +43,8 @@ pub mod transport;
 pub mod verify;
 
 pub use args::BusArgs;
-pub use config::comms::{MessageKind, ProfileName, ShapingParams};
 pub use auth::TeamKey;
+pub use config::comms::{MessageKind, ProfileName, ShapingParams};
 pub use counters::{Counters, DropCounts, DropReason};
 pub use envelope::{Envelope, PlayMode};
 pub use error::{BusError, EnvelopeError, SayError};

@@ -42,7 +42,9 @@ fn agreement() -> TestAgreement {
     TestAgreement {
         version: 7,
         formation: "4-3-3".to_owned(),
-        homes: (1..=11).map(|i| (-50.0 + 4.5 * i as f32, (i as f32 * 7.0) % 30.0 - 15.0)).collect(),
+        homes: (1..=11)
+            .map(|i| (-50.0 + 4.5 * i as f32, (i as f32 * 7.0) % 30.0 - 15.0))
+            .collect(),
         stoppages_are_sync_points: true,
     }
 }
@@ -173,10 +175,19 @@ fn agreement_crosses_processes() -> Result<(), String> {
     rt.block_on(async {
         let team = "alpha";
         let ep = format!("tcp/127.0.0.1:{}", free_port());
-        let mut coach = open(&BusConfig::peer_listening(&ep), team, Sender::Coach, TEAM_KEY).await;
+        let mut coach = open(
+            &BusConfig::peer_listening(&ep),
+            team,
+            Sender::Coach,
+            TEAM_KEY,
+        )
+        .await;
         let mut child = ChildGuard::spawn("player", &ep, "peer", team, TEAM_KEY);
         ensure(
-            coach.wait_for_subscribers(Duration::from_secs(10)).await.map_err(|e| e.to_string())?,
+            coach
+                .wait_for_subscribers(Duration::from_secs(10))
+                .await
+                .map_err(|e| e.to_string())?,
             "no subscriber matched within 10 s",
         )?;
         coach.set_context(SendContext {
@@ -200,7 +211,10 @@ fn agreement_crosses_processes() -> Result<(), String> {
         let status = child.wait_exit(Duration::from_secs(5))?;
         ensure(status.success(), format!("player child failed: {status}"))?;
         ensure(published >= 1, "nothing published")?;
-        ensure(line == "GOT version=7 homes=11", format!("child said {line:?}"))?;
+        ensure(
+            line == "GOT version=7 homes=11",
+            format!("child said {line:?}"),
+        )?;
         coach.close().await.map_err(|e| e.to_string())
     })
 }
@@ -212,13 +226,21 @@ fn late_joiner_fetches_the_agreement() -> Result<(), String> {
     rt.block_on(async {
         let team = "beta";
         let ep = format!("tcp/127.0.0.1:{}", free_port());
-        let mut coach = open(&BusConfig::peer_listening(&ep), team, Sender::Coach, TEAM_KEY).await;
+        let mut coach = open(
+            &BusConfig::peer_listening(&ep),
+            team,
+            Sender::Coach,
+            TEAM_KEY,
+        )
+        .await;
         coach.set_context(SendContext {
             cycle: 1200,
             play_mode: PlayMode::PlayOn,
             position: None,
         });
-        coach.serve_agreement(&agreement()).map_err(|e| e.to_string())?;
+        coach
+            .serve_agreement(&agreement())
+            .map_err(|e| e.to_string())?;
         let mut child = ChildGuard::spawn("late", &ep, "peer", team, TEAM_KEY);
         let line = child.expect_line("FETCHED", Duration::from_secs(15))?;
         let status = child.wait_exit(Duration::from_secs(5))?;
@@ -240,7 +262,13 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
         let team = "gamma";
         let ep = format!("tcp/127.0.0.1:{}", free_port());
         let router = bus::router::start(&ep).await.map_err(|e| e.to_string())?;
-        let mut player = open(&BusConfig::client(&ep), team, Sender::Player(unum(2)), TEAM_KEY).await;
+        let mut player = open(
+            &BusConfig::client(&ep),
+            team,
+            Sender::Player(unum(2)),
+            TEAM_KEY,
+        )
+        .await;
 
         let mut control: Vec<Received> = Vec::new();
         let mut heard = 0usize;
@@ -262,7 +290,10 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
                 }
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
-            Err(format!("timed out waiting for {what}: {:?}", player.counters()))
+            Err(format!(
+                "timed out waiting for {what}: {:?}",
+                player.counters()
+            ))
         }
 
         let mut intruder = ChildGuard::spawn("intruder", &ep, "client", team, WRONG_KEY);
@@ -293,11 +324,20 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
         pump(&mut player, &mut control, &mut heard);
 
         let c = player.counters();
-        ensure(c.receive_dropped.auth_failure == 20, format!("auth failures: {c:?}"))?;
+        ensure(
+            c.receive_dropped.auth_failure == 20,
+            format!("auth failures: {c:?}"),
+        )?;
         ensure(c.receive_dropped.replay == 5, format!("replays: {c:?}"))?;
         ensure(c.delivered == 1, format!("delivered: {c:?}"))?;
-        ensure(heard == 0, format!("{heard} forged team messages delivered"))?;
-        ensure(control.len() == 1, format!("{} control messages delivered", control.len()))?;
+        ensure(
+            heard == 0,
+            format!("{heard} forged team messages delivered"),
+        )?;
+        ensure(
+            control.len() == 1,
+            format!("{} control messages delivered", control.len()),
+        )?;
         let m = &control[0];
         ensure(m.envelope.kind == MessageKind::Formation, "not a formation")?;
         ensure(m.envelope.sender == Sender::Coach, "not from the coach")?;
@@ -380,7 +420,9 @@ fn child(role: &str) -> i32 {
                     .await
                     .map_err(|e| e.to_string())?;
                 ensure(
-                    bus.wait_for_subscribers(Duration::from_secs(10)).await.map_err(|e| e.to_string())?,
+                    bus.wait_for_subscribers(Duration::from_secs(10))
+                        .await
+                        .map_err(|e| e.to_string())?,
                     "no subscriber to attack",
                 )?;
                 bus.set_context(SendContext {
@@ -391,13 +433,17 @@ fn child(role: &str) -> i32 {
                 for i in 0..10u32 {
                     let mut a = agreement();
                     a.version = 666 + i;
-                    bus.publish(MessageKind::Agreement, &a).map_err(|e| e.to_string())?;
+                    bus.publish(MessageKind::Agreement, &a)
+                        .map_err(|e| e.to_string())?;
                 }
                 for _ in 0..5 {
-                    bus.publish(MessageKind::Formation, &TestFormation {
-                        name: "0-0-10".to_owned(),
-                        effective_cycle: 1,
-                    })
+                    bus.publish(
+                        MessageKind::Formation,
+                        &TestFormation {
+                            name: "0-0-10".to_owned(),
+                            effective_cycle: 1,
+                        },
+                    )
                     .map_err(|e| e.to_string())?;
                 }
                 for c in 0..5u32 {
@@ -430,7 +476,9 @@ fn child(role: &str) -> i32 {
             "honest" => {
                 let mut bus = open(&cfg, &team, Sender::Coach, &k).await;
                 ensure(
-                    bus.wait_for_subscribers(Duration::from_secs(10)).await.map_err(|e| e.to_string())?,
+                    bus.wait_for_subscribers(Duration::from_secs(10))
+                        .await
+                        .map_err(|e| e.to_string())?,
                     "no subscriber",
                 )?;
                 bus.set_context(SendContext {
@@ -458,13 +506,19 @@ fn child(role: &str) -> i32 {
 // ---------------------------------------------------------------------------------------
 // The harness.
 
+/// One test: `Err` carries the failure.
+type TestFn = fn() -> Result<(), String>;
+
 fn main() {
     if let Ok(role) = std::env::var(ROLE) {
         std::process::exit(child(&role));
     }
-    let tests: [(&str, fn() -> Result<(), String>); 3] = [
+    let tests: [(&str, TestFn); 3] = [
         ("agreement_crosses_processes", agreement_crosses_processes),
-        ("late_joiner_fetches_the_agreement", late_joiner_fetches_the_agreement),
+        (
+            "late_joiner_fetches_the_agreement",
+            late_joiner_fetches_the_agreement,
+        ),
         (
             "forgeries_and_replays_are_counted_and_ignored",
             forgeries_and_replays_are_counted_and_ignored,
