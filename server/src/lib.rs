@@ -5,8 +5,9 @@
 //!   A pure step of (state, commands, seeded rng); no I/O, no clock.
 //! - [`percept`]: percept generation (see, sense_body, hear, see_global, fullstate) as
 //!   pure functions.
-//! - [`net`]: the UDP front end (ports 6000/6001/6002, per-client reply ports), client
-//!   sessions, synch and real-time loops.
+//! - [`net`]: the UDP front end (ports 6000/6001/6002, per-client reply ports): the
+//!   sans-io [`net::Session`] and the tokio shell [`net::Server`] (synch and real-time
+//!   loops).
 
 pub mod net;
 pub mod percept;

@@ -1,1 +1,18 @@
-//! The UDP front end (being written).
+//! The UDP front end: ports 6000/6001/6002, per-client reply ports, synch and
+//! real-time loops.
+//!
+//! Module map:
+//! - [`engine`]: the [`engine::Engine`] trait, the calls made on the simulation core.
+//! - [`standin`]: a small world behind that trait, used until `server::sim::World`
+//!   is wired in.
+//! - [`session`]: the sans-io protocol layer (handshakes, replies, timer, percepts out).
+//! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
+//!   [`Server`] API.
+
+pub mod engine;
+pub mod server;
+pub mod session;
+pub mod standin;
+
+pub use server::{MatchResult, Server, ServerConfig};
+pub use session::{Port, Session, SessionConfig, Stats};

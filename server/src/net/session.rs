@@ -1,0 +1,1124 @@
+//! The sans-io protocol layer: datagrams in, datagrams out, no sockets, no clock.
+//!
+//! [`Session::handle`] takes a datagram with the socket it arrived on ([`Port`]) and
+//! its source address; [`Session::advance`] runs rcssserver's timer
+//! ([`crate::percept::view::Timer`]) until the next `(think)` (synch mode) or for one
+//! 10 ms quantum (real time); [`Session::poll_transmit`] hands out what to send. The
+//! tokio shell in [`super::server`] only moves bytes, so every rule here is testable
+//! without a network.
+//!
+//! rcssserver facts this follows (`stadium.cpp`, `player.cpp`, `coach.cpp`,
+//! `initsender*.cpp`): the well-known ports (6000 player, 6001 trainer, 6002 online
+//! coach) accept only `init`/`reconnect`; each client is then served from its own
+//! socket and must send there; replies and error strings are rcssserver's; a player
+//! datagram without its trailing NUL gets `(warning message_not_null_terminated)`.
+
+use std::net::SocketAddr;
+
+use bridge::ErrorKind;
+use bridge::coach::CoachSay;
+use bridge::command::{EarMode, TeamSel};
+use bridge::compress;
+use bridge::params::ServerParams;
+use bridge::see::{See, SeeGlobal};
+use bridge::server_msg::{CoachMsg, Code, Heard, OkReply};
+use bridge::types::{PlayMode, RefereeMsg, Side};
+use bridge::{CoachCommand, PlayerCommand, SenseBody, ServerMessage, TrainerCommand};
+use compact_str::CompactString;
+
+use super::engine::{Engine, EngineEvent, PlayerView};
+use crate::percept::body::sense_body;
+use crate::percept::freeform::{Budget, Limits};
+use crate::percept::global::see_global;
+use crate::percept::hear::{self, AudioParams, Ear, Listener, Said};
+use crate::percept::observe::Model;
+use crate::percept::rng::Rng;
+use crate::percept::see::{ObservationLengths, SeenPlayer, Viewer, VisualWorld, build_see};
+use crate::percept::view::{Timer, TimerEvent, VisualCounter, send_interval, visible_angle};
+
+/// Largest datagram accepted (rcssserver reads into 8 KiB buffers).
+pub const MAX_DATAGRAM: usize = 8192;
+/// Datagrams handled from one client per cycle; the rest are dropped and counted.
+pub const MAX_DATAGRAMS_PER_CYCLE: u32 = 64;
+/// rcssserver waits at most this long for the `(done)`s of a cycle (ms).
+pub const THINK_TIMEOUT_MS: u64 = 1250;
+/// A client that missed this many `(done)`s in a row is no longer waited for.
+pub const MAX_MISSED_DONES: u32 = 20;
+/// Protocol versions with their own formats here; others are mapped into this range.
+pub const MIN_VERSION: u32 = 15;
+pub const MAX_VERSION: u32 = 19;
+
+/// The socket a datagram arrived on or leaves from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Port {
+    /// `server::port` (6000).
+    Player,
+    /// `server::coach_port` (6001), the trainer.
+    Trainer,
+    /// `server::olcoach_port` (6002).
+    Coach,
+    /// The dedicated socket of client number N (see [`Session::client_count`]).
+    Client(usize),
+}
+
+/// Counters of what was refused or dropped.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub received: u64,
+    pub sent: u64,
+    pub dropped_oversized: u64,
+    pub dropped_unknown_source: u64,
+    pub dropped_wrong_port: u64,
+    pub dropped_flood: u64,
+    pub dropped_garbage: u64,
+    pub missed_dones: u64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Player { side: Side, unum: u8 },
+    Trainer,
+    Coach { side: Side },
+}
+
+#[derive(Debug, Clone)]
+struct Client {
+    kind: Kind,
+    addr: SocketAddr,
+    version: u32,
+    compression: Option<u32>,
+    alive: bool,
+    awaiting_done: bool,
+    missed: u32,
+    eye: bool,
+    ear: bool,
+    synch_see: bool,
+    gaussian: bool,
+    visual: VisualCounter,
+    audio: Ear,
+    clang: (i64, i64),
+    freeform: Budget,
+    datagrams_this_cycle: u32,
+}
+
+/// One datagram to send.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Transmit {
+    pub from: Port,
+    pub to: SocketAddr,
+    start: usize,
+    end: usize,
+}
+
+/// Session configuration.
+#[derive(Debug, Clone)]
+pub struct SessionConfig {
+    /// Seed for the percept noise (the simulation has its own).
+    pub seed: u64,
+}
+
+/// What [`Session::advance`] stopped at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Advance {
+    /// `(think)` went out; wait for every `(done)` (or [`THINK_TIMEOUT_MS`]).
+    WaitDone,
+    /// Nobody to wait for: wait for a datagram before going on.
+    Idle,
+    /// Real time: the quantum is done.
+    Quantum,
+    /// The match is over (`Event::GameOver`).
+    GameOver,
+}
+
+/// The whole server's protocol state over an [`Engine`].
+pub struct Session<E: Engine> {
+    engine: E,
+    cfg: SessionConfig,
+    timer: Timer,
+    synch: bool,
+    clients: Vec<Client>,
+    rng: Rng,
+    stats: Stats,
+    out_buf: Vec<u8>,
+    out: Vec<Transmit>,
+    out_pos: usize,
+    scratch: Vec<u8>,
+    events: Vec<TimerEvent>,
+    engine_events: Vec<EngineEvent>,
+    views: Vec<PlayerView>,
+    seen: Vec<SeenPlayer>,
+    said: Vec<Said>,
+    to_deliver: Vec<Said>,
+    see: See,
+    global: SeeGlobal,
+    sb: SenseBody,
+    game_over: bool,
+    thinks: u64,
+}
+
+impl<E: Engine> Session<E> {
+    pub fn new(engine: E, cfg: SessionConfig) -> Session<E> {
+        let sp = engine.server_params().clone();
+        let synch = sp.synch_mode;
+        Session {
+            timer: Timer::new(&sp, synch),
+            synch,
+            rng: Rng::new(cfg.seed ^ 0x5EE5_EE5E),
+            engine,
+            cfg,
+            clients: Vec::new(),
+            stats: Stats::default(),
+            out_buf: Vec::with_capacity(1 << 16),
+            out: Vec::with_capacity(128),
+            out_pos: 0,
+            scratch: Vec::with_capacity(8192),
+            events: Vec::with_capacity(8),
+            engine_events: Vec::new(),
+            views: Vec::with_capacity(22),
+            seen: Vec::with_capacity(22),
+            said: Vec::new(),
+            to_deliver: Vec::new(),
+            see: See {
+                time: 0,
+                objects: Vec::with_capacity(80),
+            },
+            global: SeeGlobal {
+                time: 0,
+                objects: Vec::with_capacity(26),
+            },
+            sb: SenseBody::default(),
+            game_over: false,
+            thinks: 0,
+        }
+    }
+
+    pub fn engine(&self) -> &E {
+        &self.engine
+    }
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+    pub fn seed(&self) -> u64 {
+        self.cfg.seed
+    }
+    /// Number of client slots (each has its own socket, [`Port::Client`]).
+    pub fn client_count(&self) -> usize {
+        self.clients.len()
+    }
+    pub fn is_game_over(&self) -> bool {
+        self.game_over
+    }
+    /// How many `(think)` rounds went out.
+    pub fn thinks(&self) -> u64 {
+        self.thinks
+    }
+
+    /// The next datagram to send, if any: (from, to, bytes).
+    pub fn poll_transmit(&mut self) -> Option<(Port, SocketAddr, &[u8])> {
+        if self.out_pos >= self.out.len() {
+            self.out.clear();
+            self.out_buf.clear();
+            self.out_pos = 0;
+            return None;
+        }
+        let t = self.out[self.out_pos];
+        self.out_pos += 1;
+        self.stats.sent += 1;
+        Some((t.from, t.to, &self.out_buf[t.start..t.end]))
+    }
+
+    // ---- output helpers ----
+
+    /// Queue `msg` (already in `scratch`) for client `i`.
+    fn push_scratch(&mut self, i: usize) {
+        let c = &self.clients[i];
+        if !c.alive {
+            return;
+        }
+        let start = self.out_buf.len();
+        self.scratch.push(0);
+        match c.compression {
+            Some(level) => {
+                let z = compress::deflate(&self.scratch, level);
+                self.out_buf.extend_from_slice(&z);
+            }
+            None => self.out_buf.extend_from_slice(&self.scratch),
+        }
+        self.out.push(Transmit {
+            from: Port::Client(i),
+            to: c.addr,
+            start,
+            end: self.out_buf.len(),
+        });
+    }
+
+    fn send(&mut self, i: usize, msg: &ServerMessage) {
+        self.scratch.clear();
+        msg.encode_for(&mut self.scratch, self.clients[i].version);
+        self.push_scratch(i);
+    }
+
+    fn send_raw(&mut self, i: usize, text: &[u8]) {
+        self.scratch.clear();
+        self.scratch.extend_from_slice(text);
+        self.push_scratch(i);
+    }
+
+    /// Uncompressed, from a given port (handshake errors go out from the well-known
+    /// port to an address that has no client yet).
+    fn send_unbound(&mut self, from: Port, to: SocketAddr, msg: &ServerMessage) {
+        let start = self.out_buf.len();
+        msg.encode(&mut self.out_buf);
+        self.out_buf.push(0);
+        self.out.push(Transmit {
+            from,
+            to,
+            start,
+            end: self.out_buf.len(),
+        });
+    }
+
+    fn error(&mut self, i: usize, code: &str) {
+        self.send(i, &ServerMessage::Error(Code::new(code)));
+    }
+
+    fn send_params(&mut self, i: usize) {
+        let sp = ServerMessage::ServerParam(Box::new(self.engine.server_params().clone()));
+        self.send(i, &sp);
+        let pp = ServerMessage::PlayerParam(Box::new(self.engine.player_params().clone()));
+        self.send(i, &pp);
+        for k in 0..self.engine.player_types().len() {
+            let t = ServerMessage::PlayerType(Box::new(self.engine.player_types()[k].clone()));
+            self.send(i, &t);
+        }
+    }
+
+    // ---- input ----
+
+    /// A datagram arrived on `port` from `from`.
+    pub fn handle(&mut self, port: Port, from: SocketAddr, data: &[u8]) {
+        self.stats.received += 1;
+        if data.len() > MAX_DATAGRAM {
+            self.stats.dropped_oversized += 1;
+            return;
+        }
+        match port {
+            Port::Client(i) => {
+                let Some(c) = self.clients.get_mut(i) else {
+                    self.stats.dropped_wrong_port += 1;
+                    return;
+                };
+                if c.addr != from || !c.alive {
+                    if self.clients.iter().any(|c| c.addr == from && c.alive) {
+                        self.stats.dropped_wrong_port += 1;
+                    } else {
+                        self.stats.dropped_unknown_source += 1;
+                    }
+                    return;
+                }
+                c.datagrams_this_cycle += 1;
+                if c.datagrams_this_cycle > MAX_DATAGRAMS_PER_CYCLE {
+                    self.stats.dropped_flood += 1;
+                    return;
+                }
+                let inflated;
+                let data = if c.compression.is_some() && data.first() == Some(&0x78) {
+                    match compress::inflate(data) {
+                        Ok(v) => {
+                            inflated = v;
+                            &inflated[..]
+                        }
+                        Err(_) => {
+                            self.stats.dropped_garbage += 1;
+                            return;
+                        }
+                    }
+                } else {
+                    data
+                };
+                match c.kind {
+                    Kind::Player { side, unum } => self.player_datagram(i, side, unum, data),
+                    Kind::Trainer => self.trainer_datagram(i, data),
+                    Kind::Coach { side } => self.coach_datagram(i, side, data),
+                }
+            }
+            well_known => self.handshake(well_known, from, data),
+        }
+        self.flush_engine_events();
+    }
+
+    fn new_client(&mut self, kind: Kind, addr: SocketAddr, version: u32) -> usize {
+        let hear_max = self.engine.server_params().hear_max;
+        let c = Client {
+            kind,
+            addr,
+            version,
+            compression: None,
+            alive: true,
+            awaiting_done: false,
+            missed: 0,
+            eye: false,
+            ear: false,
+            synch_see: false,
+            gaussian: false,
+            visual: VisualCounter::default(),
+            audio: Ear::new(hear_max),
+            clang: (0, 0),
+            freeform: Budget::default(),
+            datagrams_this_cycle: 0,
+        };
+        self.clients.push(c);
+        self.clients.len() - 1
+    }
+
+    fn version_of(v: Option<f64>) -> Option<u32> {
+        let v = v.unwrap_or(3.0);
+        if !v.is_finite() || v < f64::from(MIN_VERSION) {
+            return None;
+        }
+        Some((v.floor() as u32).min(MAX_VERSION))
+    }
+
+    fn handshake(&mut self, port: Port, from: SocketAddr, data: &[u8]) {
+        match port {
+            Port::Player => {
+                let (cmds, _) = PlayerCommand::decode_prefix(data);
+                match cmds.first() {
+                    Some(PlayerCommand::Init {
+                        team,
+                        version,
+                        goalie,
+                    }) => {
+                        let Some(ver) = Self::version_of(*version) else {
+                            self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)));
+                            return;
+                        };
+                        if !valid_team_name(team) {
+                            self.send_unbound(port, from, &ServerMessage::Error(Code::new("illegal_teamname")));
+                            return;
+                        }
+                        match self.engine.add_player(team, ver, *goalie) {
+                            Ok((side, unum)) => {
+                                let i = self.new_client(Kind::Player { side, unum }, from, ver);
+                                let pm = self.engine.play_mode();
+                                self.send(i, &ServerMessage::InitPlayer { side, unum, play_mode: pm });
+                                self.send_params(i);
+                                if ver >= 18 {
+                                    self.clients[i].synch_see = true;
+                                    self.send(i, &ServerMessage::Ok(OkReply::SynchSee));
+                                }
+                            }
+                            Err(code) => self.send_unbound(port, from, &ServerMessage::Error(Code::new(&code))),
+                        }
+                    }
+                    Some(PlayerCommand::Reconnect { team, unum }) => {
+                        match self.engine.reconnect_player(team, *unum) {
+                            Ok((side, unum)) => {
+                                let i = self.new_client(Kind::Player { side, unum }, from, MAX_VERSION);
+                                let pm = self.engine.play_mode();
+                                self.send(i, &ServerMessage::Reconnect { side, play_mode: pm });
+                                self.send_params(i);
+                                self.clients[i].synch_see = true;
+                            }
+                            Err(_) => self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::RECONNECT))),
+                        }
+                    }
+                    _ => self.stats.dropped_unknown_source += 1,
+                }
+            }
+            Port::Trainer => match TrainerCommand::decode_all(data).map(|d| d.message) {
+                Ok(v) if matches!(v.first(), Some(TrainerCommand::Init { .. })) => {
+                    let TrainerCommand::Init { version } = &v[0] else { return };
+                    let sp = self.engine.server_params();
+                    if !(sp.coach || sp.coach_w_referee) {
+                        self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::CONNECTED_OFFLINE_COACH_WITHOUT_COACH_MODE)));
+                        return;
+                    }
+                    if self.clients.iter().any(|c| c.alive && c.kind == Kind::Trainer) {
+                        self.send_unbound(port, from, &ServerMessage::Error(Code::new("no_more_offline_coach")));
+                        return;
+                    }
+                    let ver = Self::version_of(*version).unwrap_or(MAX_VERSION);
+                    let i = self.new_client(Kind::Trainer, from, ver);
+                    self.send(i, &ServerMessage::InitTrainer);
+                    self.send_params(i);
+                }
+                _ => self.stats.dropped_unknown_source += 1,
+            },
+            Port::Coach => match CoachCommand::decode_all(data).map(|d| d.message) {
+                Ok(v) if matches!(v.first(), Some(CoachCommand::Init { .. })) => {
+                    let CoachCommand::Init { team, version } = &v[0] else { return };
+                    let side = [Side::Left, Side::Right]
+                        .into_iter()
+                        .find(|&s| self.engine.team_name(s) == Some(team.as_str()));
+                    let taken = |s: Side, cl: &[Client]| {
+                        cl.iter().any(|c| c.alive && c.kind == Kind::Coach { side: s })
+                    };
+                    match side {
+                        Some(s) if !taken(s, &self.clients) => {
+                            let ver = Self::version_of(*version).unwrap_or(MAX_VERSION);
+                            let i = self.new_client(Kind::Coach { side: s }, from, ver);
+                            self.send(i, &ServerMessage::InitCoach { side: s });
+                            self.send_params(i);
+                        }
+                        _ => self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::NO_SUCH_TEAM_OR_ALREADY_HAVE_COACH))),
+                    }
+                }
+                _ => self.stats.dropped_unknown_source += 1,
+            },
+            Port::Client(_) => {}
+        }
+    }
+
+    fn player_datagram(&mut self, i: usize, side: Side, unum: u8, data: &[u8]) {
+        let nul_terminated = data.last() == Some(&0);
+        if !nul_terminated {
+            self.send(i, &ServerMessage::Warning(Code::new(Code::MESSAGE_NOT_NULL_TERMINATED)));
+        }
+        let (cmds, err) = PlayerCommand::decode_prefix(data);
+        for cmd in &cmds {
+            self.player_command(i, side, unum, cmd);
+            if !self.clients[i].alive {
+                return;
+            }
+        }
+        if err.is_some() {
+            self.error(i, Code::ILLEGAL_COMMAND_FORM);
+        }
+    }
+
+    fn player_command(&mut self, i: usize, side: Side, unum: u8, cmd: &PlayerCommand) {
+        match cmd {
+            PlayerCommand::Init { .. } | PlayerCommand::Reconnect { .. } => {
+                self.error(i, Code::ILLEGAL_COMMAND_FORM)
+            }
+            PlayerCommand::Done => {
+                let c = &mut self.clients[i];
+                c.awaiting_done = false;
+                c.missed = 0;
+            }
+            PlayerCommand::SenseBody => self.send_sense_body(i),
+            PlayerCommand::Score => {
+                let (l, r) = self.engine.score();
+                let (ours, theirs) = if side == Side::Left { (l, r) } else { (r, l) };
+                let t = self.engine.time();
+                self.send(i, &ServerMessage::Score { time: t, ours, theirs });
+            }
+            PlayerCommand::SynchSee => {
+                self.clients[i].synch_see = true;
+                self.send(i, &ServerMessage::Ok(OkReply::SynchSee));
+            }
+            PlayerCommand::GaussianSee => {
+                self.clients[i].gaussian = true;
+                self.send(i, &ServerMessage::Ok(OkReply::GaussianSee));
+            }
+            PlayerCommand::Clang { min, max } => {
+                self.clients[i].clang = (*min, *max);
+                let (min32, max32) = (u32::try_from(*min).unwrap_or(0), u32::try_from(*max).unwrap_or(0));
+                self.send(i, &ServerMessage::Ok(OkReply::Clang { min: min32, max: max32 }));
+                let team = CompactString::from(self.engine.team_name(side).unwrap_or(""));
+                let msg = ServerMessage::ClangVersion { team, unum, min: min32, max: max32 };
+                for j in 0..self.clients.len() {
+                    if self.clients[j].kind == (Kind::Coach { side }) {
+                        self.send(j, &msg);
+                    }
+                }
+            }
+            PlayerCommand::Ear { on, team, mode: _ } => {
+                let a = &mut self.clients[i].audio;
+                let which: &[usize] = match team {
+                    None => &[0, 1],
+                    Some(TeamSel::Our) => &[0],
+                    Some(TeamSel::Opp) => &[1],
+                    Some(TeamSel::Left) => if side == Side::Left { &[0] } else { &[1] },
+                    Some(TeamSel::Right) => if side == Side::Right { &[0] } else { &[1] },
+                    Some(TeamSel::Name(_)) => &[0, 1],
+                };
+                for &w in which {
+                    a.on[w] = *on;
+                }
+                let _ = EarMode::Complete;
+            }
+            PlayerCommand::Compression(level) => {
+                if (1..=9).contains(level) {
+                    self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                    self.clients[i].compression = Some(*level as u32);
+                } else if *level <= 0 {
+                    self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                    self.clients[i].compression = None;
+                }
+            }
+            PlayerCommand::Bye => {
+                self.engine.disconnect_player(side, unum);
+                self.clients[i].alive = false;
+            }
+            PlayerCommand::Say { msg, .. } => {
+                let max = self.engine.server_params().say_msg_size.max(0) as usize;
+                if msg.len() > max {
+                    return;
+                }
+                let reply = self.engine.player_command(side, unum, cmd);
+                let pos = self.player_pos(side, unum);
+                self.said.push(Said { side, unum, pos, msg: msg.clone() });
+                if let Some(r) = reply {
+                    self.send(i, &r);
+                }
+            }
+            PlayerCommand::AttentionTo(t) => {
+                let target = t.as_ref().and_then(|(team, u)| {
+                    let s = match team {
+                        TeamSel::Our => side,
+                        TeamSel::Opp => side.opposite(),
+                        TeamSel::Left => Side::Left,
+                        TeamSel::Right => Side::Right,
+                        TeamSel::Name(n) => {
+                            if self.engine.team_name(side) == Some(n.as_str()) { side } else { side.opposite() }
+                        }
+                    };
+                    u8::try_from(*u).ok().map(|u| (s, u))
+                });
+                self.clients[i].audio.attention = target;
+                if let Some(r) = self.engine.player_command(side, unum, cmd) {
+                    self.send(i, &r);
+                }
+            }
+            _ => {
+                if let Some(r) = self.engine.player_command(side, unum, cmd) {
+                    self.send(i, &r);
+                }
+            }
+        }
+    }
+
+    fn player_pos(&mut self, side: Side, unum: u8) -> crate::percept::Vec2 {
+        self.engine.players(&mut self.views);
+        self.views
+            .iter()
+            .find(|v| v.seen.side == side && v.seen.unum == unum)
+            .map(|v| v.seen.pos)
+            .unwrap_or_default()
+    }
+
+    fn decode_error_code(kind: &ErrorKind) -> &'static str {
+        match kind {
+            ErrorKind::UnknownCommand(_) => Code::UNKNOWN_COMMAND,
+            ErrorKind::IllegalMode(_) => Code::ILLEGAL_MODE,
+            ErrorKind::IllegalObject => Code::ILLEGAL_OBJECT_FORM,
+            ErrorKind::CouldNotParseSay => Code::COULD_NOT_PARSE_SAY,
+            _ => Code::ILLEGAL_COMMAND_FORM,
+        }
+    }
+
+    fn trainer_datagram(&mut self, i: usize, data: &[u8]) {
+        let cmds = match TrainerCommand::decode_all(data) {
+            Ok(d) => d.message,
+            Err(e) => {
+                let code = Self::decode_error_code(&e.kind);
+                self.error(i, code);
+                return;
+            }
+        };
+        for cmd in &cmds {
+            match cmd {
+                TrainerCommand::Init { .. } => self.error(i, Code::ILLEGAL_COMMAND_FORM),
+                TrainerCommand::Done => self.clients[i].awaiting_done = false,
+                TrainerCommand::Bye => self.clients[i].alive = false,
+                TrainerCommand::Eye(on) => {
+                    self.clients[i].eye = *on;
+                    self.send(i, &ServerMessage::Ok(OkReply::Eye(*on)));
+                }
+                TrainerCommand::Ear(on) => {
+                    self.clients[i].ear = *on;
+                    self.send(i, &ServerMessage::Ok(OkReply::Ear(*on)));
+                }
+                TrainerCommand::Look => {
+                    self.fill_global();
+                    let g = std::mem::replace(&mut self.global, SeeGlobal { time: 0, objects: Vec::new() });
+                    let m = ServerMessage::Ok(OkReply::Look(g));
+                    self.send(i, &m);
+                    if let ServerMessage::Ok(OkReply::Look(g)) = m {
+                        self.global = g;
+                    }
+                }
+                TrainerCommand::TeamNames => self.team_names(i),
+                TrainerCommand::CheckBall => {
+                    let state = CompactString::from(self.engine.ball_position_info());
+                    let time = self.engine.time();
+                    self.send(i, &ServerMessage::Ok(OkReply::CheckBall { time, state }));
+                }
+                TrainerCommand::Say(msg) => {
+                    self.send(i, &ServerMessage::Ok(OkReply::Say));
+                    let time = self.engine.time();
+                    let hear = ServerMessage::Hear { time, heard: Heard::Trainer(msg.clone()) };
+                    for j in 0..self.clients.len() {
+                        if matches!(self.clients[j].kind, Kind::Player { .. }) {
+                            self.send(j, &hear);
+                        }
+                    }
+                }
+                TrainerCommand::Compression(level) => {
+                    if (1..=9).contains(level) {
+                        self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                        self.clients[i].compression = Some(*level as u32);
+                    } else if *level <= 0 {
+                        self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                        self.clients[i].compression = None;
+                    } else {
+                        self.error(i, Code::ILLEGAL_COMMAND_FORM);
+                    }
+                }
+                other => {
+                    if let Some(r) = self.engine.trainer_command(other) {
+                        self.send(i, &r);
+                    }
+                }
+            }
+        }
+    }
+
+    fn team_names(&mut self, i: usize) {
+        let left = self.engine.team_name(Side::Left).map(CompactString::from);
+        let right = self.engine.team_name(Side::Right).map(CompactString::from);
+        self.send(i, &ServerMessage::Ok(OkReply::TeamNames { left, right }));
+    }
+
+    fn coach_datagram(&mut self, i: usize, side: Side, data: &[u8]) {
+        let cmds = match CoachCommand::decode_all(data) {
+            Ok(d) => d.message,
+            Err(e) => {
+                let code = Self::decode_error_code(&e.kind);
+                self.error(i, code);
+                return;
+            }
+        };
+        for cmd in &cmds {
+            match cmd {
+                CoachCommand::Init { .. } => self.error(i, Code::ILLEGAL_COMMAND_FORM),
+                CoachCommand::Done => self.clients[i].awaiting_done = false,
+                CoachCommand::Bye => self.clients[i].alive = false,
+                CoachCommand::Eye(on) => {
+                    self.clients[i].eye = *on;
+                    self.send(i, &ServerMessage::Ok(OkReply::Eye(*on)));
+                }
+                CoachCommand::Look => {
+                    self.fill_global();
+                    let g = std::mem::replace(&mut self.global, SeeGlobal { time: 0, objects: Vec::new() });
+                    let m = ServerMessage::Ok(OkReply::Look(g));
+                    self.send(i, &m);
+                    if let ServerMessage::Ok(OkReply::Look(g)) = m {
+                        self.global = g;
+                    }
+                }
+                CoachCommand::TeamNames => self.team_names(i),
+                CoachCommand::Say(say) => self.coach_say(i, side, say),
+                CoachCommand::TeamGraphic { x, y, xpm } => {
+                    if valid_xpm_tile(xpm) {
+                        self.send(i, &ServerMessage::Ok(OkReply::TeamGraphic { x: *x, y: *y }));
+                    } else {
+                        self.error(i, "invalid_xpm_data");
+                    }
+                }
+                CoachCommand::Compression(level) => {
+                    if (1..=9).contains(level) {
+                        self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                        self.clients[i].compression = Some(*level as u32);
+                    } else if *level <= 0 {
+                        self.send(i, &ServerMessage::Ok(OkReply::Compression(*level as i32)));
+                        self.clients[i].compression = None;
+                    }
+                }
+                other => {
+                    if let Some(r) = self.engine.coach_command(side, other) {
+                        self.send(i, &r);
+                    }
+                }
+            }
+        }
+    }
+
+    fn coach_say(&mut self, i: usize, side: Side, say: &CoachSay) {
+        let sp = self.engine.server_params();
+        let (text, kind) = match say {
+            CoachSay::Freeform(t) => {
+                let limits = Limits {
+                    send_period: sp.freeform_send_period,
+                    wait_period: sp.freeform_wait_period,
+                    max_count: sp.say_coach_cnt_max,
+                };
+                if t.len() > sp.say_coach_msg_size.max(0) as usize {
+                    self.error(i, "said_too_long_message");
+                    return;
+                }
+                let play_on = self.engine.play_mode() == PlayMode::PlayOn;
+                let time = self.engine.time();
+                if let Err(r) = self.clients[i].freeform.try_say(&limits, play_on, time) {
+                    self.error(i, r.code());
+                    return;
+                }
+                (CoachMsg::Freeform(t.clone()), "freeform")
+            }
+            CoachSay::Clang(t) => {
+                let kind = t.trim_start_matches('(').split([' ', ')']).next().unwrap_or("");
+                let kind = match kind {
+                    "define" => "define",
+                    "meta" => "meta",
+                    "rule" => "rule",
+                    "del" => "del",
+                    "advice" => "advice",
+                    _ => "info",
+                };
+                (CoachMsg::Clang(t.clone()), kind)
+            }
+        };
+        self.send(i, &ServerMessage::Ok(OkReply::Say));
+        let ver = i64::from(hear::clang_version(kind));
+        let time = self.engine.time();
+        for j in 0..self.clients.len() {
+            let c = &self.clients[j];
+            if let Kind::Player { side: ps, .. } = c.kind {
+                if ps != side {
+                    continue;
+                }
+                let msg = if c.clang.0 <= ver && ver <= c.clang.1 {
+                    text.clone()
+                } else {
+                    CoachMsg::UnsupportedClang
+                };
+                self.send(j, &ServerMessage::Hear { time, heard: Heard::OnlineCoach { side, msg } });
+            }
+        }
+    }
+
+    // ---- engine events ----
+
+    fn flush_engine_events(&mut self) {
+        self.engine.drain_events(&mut self.engine_events);
+        if self.engine_events.is_empty() {
+            return;
+        }
+        let events = std::mem::take(&mut self.engine_events);
+        for e in &events {
+            match e {
+                EngineEvent::Referee { time, msg } => {
+                    let to_players = ServerMessage::Hear { time: *time, heard: Heard::Referee(msg.clone()) };
+                    let to_trainer = ServerMessage::HearRefereeTrainer { time: *time, msg: msg.clone() };
+                    for j in 0..self.clients.len() {
+                        match self.clients[j].kind {
+                            Kind::Trainer => self.send(j, &to_trainer),
+                            _ => self.send(j, &to_players),
+                        }
+                    }
+                }
+                EngineEvent::PlayerTypeChanged { side, unum, type_id } => {
+                    for j in 0..self.clients.len() {
+                        let own = match self.clients[j].kind {
+                            Kind::Player { side: s, .. } | Kind::Coach { side: s } => s == *side,
+                            Kind::Trainer => continue,
+                        };
+                        let m = ServerMessage::ChangePlayerType { unum: *unum, type_id: own.then_some(*type_id) };
+                        self.send(j, &m);
+                    }
+                }
+                EngineEvent::PlayerDiscarded { side, unum } => {
+                    for c in &mut self.clients {
+                        if c.kind == (Kind::Player { side: *side, unum: *unum }) {
+                            c.alive = false;
+                        }
+                    }
+                }
+                EngineEvent::GameOver => self.game_over = true,
+            }
+        }
+        self.engine_events = events;
+        self.engine_events.clear();
+    }
+
+    // ---- the timer ----
+
+    /// Does anyone still owe a `(done)` for the current think?
+    pub fn waiting_for_done(&self) -> bool {
+        self.clients.iter().any(|c| c.alive && c.awaiting_done && c.missed < MAX_MISSED_DONES)
+    }
+
+    /// The think timed out: count the missing `(done)`s and go on.
+    pub fn think_timeout(&mut self) {
+        for c in &mut self.clients {
+            if c.alive && c.awaiting_done {
+                c.awaiting_done = false;
+                c.missed += 1;
+                self.stats.missed_dones += 1;
+            }
+        }
+    }
+
+    /// Run the timer: in synch mode up to and including the next `(think)`; in real
+    /// time for one quantum.
+    pub fn advance(&mut self) -> Advance {
+        if self.game_over {
+            return Advance::GameOver;
+        }
+        loop {
+            self.events.clear();
+            self.timer.quantum(&mut self.events);
+            let mut thought = None;
+            for k in 0..self.events.len() {
+                let e = self.events[k];
+                match e {
+                    TimerEvent::Step => self.step(),
+                    TimerEvent::SenseBody => self.sense_bodies(),
+                    TimerEvent::Visuals => self.visuals(false),
+                    TimerEvent::SynchVisuals => self.visuals(true),
+                    TimerEvent::CoachVisuals => self.coach_visuals(),
+                    TimerEvent::Think => thought = Some(self.think()),
+                }
+                if self.game_over {
+                    return Advance::GameOver;
+                }
+            }
+            if !self.synch {
+                return Advance::Quantum;
+            }
+            if let Some(waiting) = thought {
+                return if waiting { Advance::WaitDone } else { Advance::Idle };
+            }
+        }
+    }
+
+    fn step(&mut self) {
+        self.engine.step();
+        let sp = self.engine.server_params();
+        let (inc, max) = (sp.hear_inc, sp.hear_max);
+        for c in &mut self.clients {
+            c.audio.regenerate(inc, max);
+            c.datagrams_this_cycle = 0;
+        }
+        std::mem::swap(&mut self.to_deliver, &mut self.said);
+        self.said.clear();
+        self.flush_engine_events();
+    }
+
+    fn send_sense_body(&mut self, i: usize) {
+        let Kind::Player { side, unum } = self.clients[i].kind else { return };
+        let time = self.engine.time();
+        let ver = self.clients[i].version;
+        if let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) {
+            sense_body(&v.body, time, ver, &mut self.sb);
+        } else {
+            return;
+        }
+        self.scratch.clear();
+        self.sb.write(&mut self.scratch);
+        self.push_scratch(i);
+    }
+
+    fn sense_bodies(&mut self) {
+        self.engine.players(&mut self.views);
+        for i in 0..self.clients.len() {
+            if self.clients[i].alive && matches!(self.clients[i].kind, Kind::Player { .. }) {
+                self.send_sense_body(i);
+            }
+        }
+        self.deliver_audio();
+    }
+
+    fn deliver_audio(&mut self) {
+        if self.to_deliver.is_empty() {
+            return;
+        }
+        let sp = self.engine.server_params();
+        let params = AudioParams { audio_cut_dist: sp.audio_cut_dist, hear_decay: sp.hear_decay };
+        let time = self.engine.time();
+        let said = std::mem::take(&mut self.to_deliver);
+        let mut heard = Vec::new();
+        for i in 0..self.clients.len() {
+            if !self.clients[i].alive {
+                continue;
+            }
+            match self.clients[i].kind {
+                Kind::Player { side, unum } => {
+                    let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) else { continue };
+                    let l = Listener { side, unum, pos: v.seen.pos, head: v.seen.body + v.seen.neck };
+                    heard.clear();
+                    hear::deliver(&l, &mut self.clients[i].audio, &said, &params, |h| heard.push(h));
+                    for h in heard.drain(..) {
+                        self.send(i, &ServerMessage::Hear { time, heard: h });
+                    }
+                }
+                Kind::Trainer | Kind::Coach { .. } => {
+                    if self.clients[i].kind == Kind::Trainer && !self.clients[i].ear {
+                        continue;
+                    }
+                    for s in &said {
+                        let team = CompactString::from(self.engine.team_name(s.side).unwrap_or(""));
+                        let m = ServerMessage::Hear { time, heard: Heard::Player { team, unum: s.unum, msg: s.msg.clone() } };
+                        self.send(i, &m);
+                    }
+                }
+            }
+        }
+        self.to_deliver = said;
+        self.to_deliver.clear();
+    }
+
+    fn visuals(&mut self, synch: bool) {
+        let wants = |c: &Client| c.alive && matches!(c.kind, Kind::Player { .. }) && c.synch_see == synch;
+        if !self.clients.iter().any(wants) {
+            return;
+        }
+        self.engine.players(&mut self.views);
+        self.seen.clear();
+        self.seen.extend(self.views.iter().map(|v| v.seen.clone()));
+        let sp = self.engine.server_params().clone();
+        let ball = self.engine.ball();
+        let time = self.engine.time();
+        for i in 0..self.clients.len() {
+            if !wants(&self.clients[i]) {
+                continue;
+            }
+            let Kind::Player { side, unum } = self.clients[i].kind else { continue };
+            let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) else { continue };
+            let interval = send_interval(v.view_width, v.view_quality, synch);
+            if !self.clients[i].visual.tick(interval) {
+                continue;
+            }
+            let c = &self.clients[i];
+            let traits = self
+                .engine
+                .player_types()
+                .get(v.type_id.max(0) as usize)
+                .map(|t| t.traits.clone())
+                .unwrap_or_default();
+            let model = if c.gaussian {
+                Model::Gaussian {
+                    dist_rate: traits.dist_noise_rate,
+                    focus_rate: traits.focus_dist_noise_rate,
+                    land_dist_rate: traits.land_dist_noise_rate,
+                    land_focus_rate: traits.land_focus_dist_noise_rate,
+                }
+            } else {
+                Model::Quantize { dist_qstep: sp.quantize_step, land_qstep: sp.quantize_step_l }
+            };
+            let viewer = Viewer {
+                side,
+                unum,
+                pos: v.seen.pos,
+                vel: v.seen.vel,
+                body: v.seen.body,
+                neck: v.seen.neck,
+                visible_angle: visible_angle(&sp, v.view_width, c.synch_see),
+                model,
+                focus_point: if c.version >= 18 { v.focus_point } else { v.seen.pos },
+                lengths: ObservationLengths::of(&traits),
+                line_qstep: sp.quantize_step_l,
+            };
+            let names = [
+                self.engine.team_name(Side::Left).unwrap_or(""),
+                self.engine.team_name(Side::Right).unwrap_or(""),
+            ];
+            let world = VisualWorld {
+                time,
+                ball,
+                players: &self.seen,
+                team_names: names,
+                fixed_names: [sp.fixed_teamname_l.as_str(), sp.fixed_teamname_r.as_str()],
+                visible_distance: sp.visible_distance,
+            };
+            build_see(&viewer, &world, &mut self.rng, &mut self.see);
+            self.scratch.clear();
+            self.see.write(&mut self.scratch);
+            self.push_scratch(i);
+        }
+    }
+
+    fn fill_global(&mut self) {
+        self.engine.players(&mut self.views);
+        self.seen.clear();
+        self.seen.extend(self.views.iter().map(|v| v.seen.clone()));
+        let names = [
+            self.engine.team_name(Side::Left).unwrap_or(""),
+            self.engine.team_name(Side::Right).unwrap_or(""),
+        ];
+        see_global(self.engine.time(), &self.engine.ball(), &self.seen, names, &mut self.global);
+    }
+
+    fn coach_visuals(&mut self) {
+        let wants = |c: &Client| c.alive && c.eye && !matches!(c.kind, Kind::Player { .. });
+        if !self.clients.iter().any(wants) {
+            return;
+        }
+        self.fill_global();
+        for i in 0..self.clients.len() {
+            if wants(&self.clients[i]) {
+                self.scratch.clear();
+                self.scratch.extend_from_slice(b"(see_global ");
+                self.global.write_body(&mut self.scratch);
+                self.scratch.push(b')');
+                self.push_scratch(i);
+            }
+        }
+    }
+
+    /// Send `(think)`; true when someone must answer.
+    fn think(&mut self) -> bool {
+        self.thinks += 1;
+        let mut any = false;
+        for i in 0..self.clients.len() {
+            let c = &self.clients[i];
+            let wants = c.alive && (matches!(c.kind, Kind::Player { .. }) || c.eye);
+            if wants {
+                self.send_raw(i, b"(think)");
+                let c = &mut self.clients[i];
+                if c.missed < MAX_MISSED_DONES {
+                    c.awaiting_done = true;
+                    any = true;
+                }
+            }
+        }
+        any
+    }
+
+    /// Final score and team names.
+    pub fn result(&self) -> (Option<String>, Option<String>, u32, u32, u32) {
+        let (l, r) = self.engine.score();
+        (
+            self.engine.team_name(Side::Left).map(str::to_string),
+            self.engine.team_name(Side::Right).map(str::to_string),
+            l,
+            r,
+            self.engine.time(),
+        )
+    }
+
+    /// Announce something as the referee (used when the front end ends a match).
+    pub fn referee(&mut self, msg: RefereeMsg) {
+        let time = self.engine.time();
+        self.engine_events.push(EngineEvent::Referee { time, msg });
+        let ev = std::mem::take(&mut self.engine_events);
+        self.engine_events = ev;
+        self.flush_engine_events();
+    }
+
+    /// Server parameters in force.
+    pub fn params(&self) -> &ServerParams {
+        self.engine.server_params()
+    }
+}
+
+/// rcssserver's team-name rule: 1 to 15 characters of `[A-Za-z0-9_-]`.
+pub fn valid_team_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 15
+        && name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+}
+
+/// A team graphic tile: an 8x8 XPM (`"8 8 NCOLORS 1"`, the colours, 8 rows of 8).
+fn valid_xpm_tile(xpm: &[String]) -> bool {
+    let Some(header) = xpm.first() else { return false };
+    let nums: Vec<i64> = header.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+    let [w, h, colors, cpp] = nums[..] else { return false };
+    if w != 8 || h != 8 || cpp != 1 || colors < 1 {
+        return false;
+    }
+    let rows = &xpm[1 + colors as usize..];
+    xpm.len() == 1 + colors as usize + 8 && rows.iter().all(|r| r.len() == 8)
+}
