@@ -37,6 +37,23 @@ pub enum BallReaction {
     Chase,
 }
 
+impl BallReaction {
+    /// The name as written in TOML.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BallReaction::Hold => "hold",
+            BallReaction::Shift => "shift",
+            BallReaction::Chase => "chase",
+        }
+    }
+}
+
+impl std::fmt::Display for BallReaction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// How a position marks opponents when the other team has the ball.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -47,6 +64,23 @@ pub enum Marking {
     Zone,
     /// Man-to-man: mark the opponent the unit's captain assigns (a `mark` message).
     Man,
+}
+
+impl Marking {
+    /// The name as written in TOML.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Marking::None => "none",
+            Marking::Zone => "zone",
+            Marking::Man => "man",
+        }
+    }
+}
+
+impl std::fmt::Display for Marking {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 /// One flexible position.

@@ -16,6 +16,7 @@
 //! - [`error`]: diagnostics (`file:line:col: field.path: why`), collected, never first-only.
 //! - `load`: TOML loading with recovery and span lookup (private; see [`Agreement::from_str`]).
 //! - [`shipped`]: the agreements in `config/agreements/`, built in.
+//! - [`sketch`]: an ASCII drawing of a formation on the pitch, with a legend.
 //!
 //! Invariants: an [`Agreement`] is always valid (private fields, every constructor
 //! validates, serde included); loading never panics on any input; validation reports every
@@ -30,6 +31,7 @@ pub mod pitch;
 pub mod protocol;
 pub mod set_play;
 pub mod shipped;
+pub mod sketch;
 pub mod switch_rule;
 
 pub use agreement::{Agreement, AgreementDoc, AgreementSlot, ContentHash, Offered};

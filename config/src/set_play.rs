@@ -118,6 +118,15 @@ impl Location {
     }
 }
 
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Location::Absolute(p) => write!(f, "{p}"),
+            Location::FromBall(d) => write!(f, "ball + {d}"),
+        }
+    }
+}
+
 /// What a set-play role does.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -136,6 +145,17 @@ impl Behaviour {
     /// Whether the role takes the kick.
     pub fn kicks(&self) -> bool {
         !matches!(self, Behaviour::Hold)
+    }
+}
+
+impl std::fmt::Display for Behaviour {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Behaviour::PassTo(r) => write!(f, "pass to {r}"),
+            Behaviour::Shoot => f.write_str("shoot"),
+            Behaviour::KickTo(l) => write!(f, "kick to {l}"),
+            Behaviour::Hold => f.write_str("hold"),
+        }
     }
 }
 

@@ -189,6 +189,52 @@ impl SwitchRule {
     }
 }
 
+impl std::fmt::Display for GoalDifference {
+    /// In words: "losing by 1 or more", "winning by 2 or more", "level".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.at_least, self.at_most) {
+            (None, None) => f.write_str("any score"),
+            (Some(a), Some(b)) if a == b => match a {
+                0 => f.write_str("level"),
+                a if a > 0 => write!(f, "winning by exactly {a}"),
+                a => write!(f, "losing by exactly {}", -i64::from(a)),
+            },
+            (None, Some(b)) if b < 0 => write!(f, "losing by {} or more", -i64::from(b)),
+            (None, Some(0)) => f.write_str("not winning"),
+            (None, Some(b)) => write!(f, "goal difference at most {b}"),
+            (Some(a), None) if a > 0 => write!(f, "winning by {a} or more"),
+            (Some(0), None) => f.write_str("not losing"),
+            (Some(a), None) => write!(f, "goal difference at least {a}"),
+            (Some(a), Some(b)) => write!(f, "goal difference {a} to {b}"),
+        }
+    }
+}
+
+impl std::fmt::Display for CyclesRemaining {
+    /// In words: "under 1000 cycles left", "1000 to 3000 cycles left".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.at_least, self.below) {
+            (None, None) => f.write_str("any time"),
+            (None, Some(b)) => write!(f, "under {b} cycles left"),
+            (Some(a), None) => write!(f, "at least {a} cycles left"),
+            (Some(a), Some(b)) => write!(f, "{a} to {b} cycles left"),
+        }
+    }
+}
+
+impl std::fmt::Display for SwitchCase {
+    /// "losing by 1 or more with under 1000 cycles left -> 2-4-4".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (&self.goal_difference, &self.cycles_remaining) {
+            (Some(g), Some(c)) => write!(f, "{g} with {c}")?,
+            (Some(g), None) => write!(f, "{g}")?,
+            (None, Some(c)) => write!(f, "{c}")?,
+            (None, None) => f.write_str("always")?,
+        }
+        write!(f, " -> {}", self.formation)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,6 +279,21 @@ mod tests {
         assert_eq!(r.evaluate(500, 2), Some("5-3-2"));
         assert_eq!(r.evaluate(u32::MAX, i32::MIN), None);
         assert!(findings(&r).is_empty());
+    }
+
+    #[test]
+    fn cases_read_as_english() {
+        let r = rule();
+        assert_eq!(
+            r.cases[0].to_string(),
+            "losing by 1 or more with under 1000 cycles left -> 2-4-4"
+        );
+        assert_eq!(
+            r.cases[1].to_string(),
+            "winning by 2 or more with under 1000 cycles left -> 5-3-2"
+        );
+        let c = case("4-4-2", (Some(0), Some(0)), (Some(300), Some(1000)));
+        assert_eq!(c.to_string(), "level with 300 to 1000 cycles left -> 4-4-2");
     }
 
     #[test]

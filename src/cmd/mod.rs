@@ -1,0 +1,5 @@
+pub mod decode;
+pub mod bus;
+pub mod agreement;
+pub mod server;
+pub mod trace_check;

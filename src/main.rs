@@ -1,0 +1,63 @@
+//! `lockerroom`: the command line.
+//!
+//! One binary with subcommands, so a whole match (server, players, coaches) is one
+//! executable that re-invokes itself for its child processes. Each subcommand lives in
+//! `cmd/`; this file only parses arguments, sets up logging and dispatches.
+
+mod cmd;
+
+use anyhow::Result;
+use clap::{ArgAction, Parser, Subcommand};
+use tracing_subscriber::EnvFilter;
+
+#[derive(Debug, Parser)]
+#[command(name = "lockerroom", version, about = "A RoboCup 2D soccer team after CMUnited, with an embedded rcssserver-compatible server")]
+struct Cli {
+    /// More log output (-v info, -vv debug, -vvv trace). `RUST_LOG` overrides it.
+    #[arg(short, long, action = ArgAction::Count, global = true)]
+    verbose: u8,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Decode rcssserver transcripts (`<`/`>` lines) and report every message that fails.
+    Decode(cmd::decode::Args),
+    /// Run the embedded rcssserver-compatible soccer server.
+    Server(cmd::server::Args),
+    /// Team bus tools: bench, tap.
+    Bus(cmd::bus::Args),
+    /// Check and show locker-room agreements.
+    Agreement(cmd::agreement::Args),
+    /// Replay rcssserver physics traces against the embedded server.
+    TraceCheck(cmd::trace_check::Args),
+}
+
+fn init_tracing(verbose: u8) {
+    let default = match verbose {
+        0 => "warn",
+        1 => "info",
+        2 => "debug",
+        _ => "trace",
+    };
+    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default));
+    // Logs go to stderr so that the result lines other tools read stay alone on stdout.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    init_tracing(cli.verbose);
+    match cli.command {
+        Command::Decode(args) => cmd::decode::run(args),
+        Command::Server(args) => cmd::server::run(args),
+        Command::Bus(args) => cmd::bus::run(args),
+        Command::Agreement(args) => cmd::agreement::run(args),
+        Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),
+    }
+}
