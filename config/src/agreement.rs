@@ -240,7 +240,7 @@ impl Agreement {
         }
     }
 
-    /// The shipped agreement called `name` (see [`crate::shipped`]), or `None` if there is
+    /// The shipped agreement called `name` (see [`crate::shipped()`]), or `None` if there is
     /// no such agreement.
     pub fn shipped(name: &str) -> Option<Result<Agreement, AgreementErrors>> {
         let text = crate::shipped::shipped_text(name)?;

@@ -1,7 +1,7 @@
 //! Diagnostics: what is wrong with an agreement, where, and why.
 //!
 //! Validation never stops at the first problem (rust-analyzer's habit): it collects every
-//! [`Finding`] it can, each naming a [`FieldPath`] into the document. The TOML loader then
+//! finding it can, each naming a [`FieldPath`] into the document. The TOML loader then
 //! maps paths to line and column through the spans the `toml` parser kept; an agreement
 //! that came over the bus has no text, so its diagnostics carry the path alone.
 

@@ -15,8 +15,31 @@
 //! - [`pitch`]: rcssserver's field frame and constants, points and areas.
 //! - [`error`]: diagnostics (`file:line:col: field.path: why`), collected, never first-only.
 //! - `load`: TOML loading with recovery and span lookup (private; see [`Agreement::from_str`]).
-//! - [`shipped`]: the agreements in `config/agreements/`, built in.
+//! - [`mod@shipped`]: the agreements in `config/agreements/`, built in.
 //! - [`sketch`]: an ASCII drawing of a formation on the pitch, with a legend.
+//!
+//! ```
+//! use config::{Agreement, AgreementSlot, Point, SetPlayKind, Side, UnitKind, nearest_point_in};
+//!
+//! let mut slot = AgreementSlot::new(Agreement::default_shipped());
+//! let a = slot.current();
+//! // Losing by one with 900 cycles left: every agent computes the same switch.
+//! let f = a.formation_for(900, -1);
+//! assert_eq!(f.name, "2-4-4");
+//! // Where position 7 stands with the ball at (10, 20): the nearest point of its home range.
+//! let p = f.position(7).expect("eleven positions");
+//! let spot = nearest_point_in(&p.home_range, Point::new(10.0, 20.0));
+//! assert!(p.home_range.contains(spot));
+//! // Its units and their captains.
+//! let captains: Vec<_> = f.units_containing(7).filter_map(|u| f.captain_of(u.kind)).collect();
+//! assert!(!captains.is_empty());
+//! // Our corner from the right: who goes where.
+//! let corner = a.set_play(SetPlayKind::CornerKick, Side::Ours, Point::new(52.5, 34.0));
+//! assert_eq!(corner.role_of(9).map(|r| r.name), Some("kicker"));
+//! // An invalid agreement is never adopted.
+//! assert!(slot.offer(Agreement::from_str("version = 1", "bad.toml")).is_err());
+//! assert_eq!(slot.current().version(), "default-v1");
+//! ```
 //!
 //! Invariants: an [`Agreement`] is always valid (private fields, every constructor
 //! validates, serde included); loading never panics on any input; validation reports every

@@ -298,6 +298,8 @@ fn bincode_round_trip_revalidates() {
     let cfg = bincode::config::standard();
     for a in [default(), attacking(), minimal()] {
         let bytes = bincode::serde::encode_to_vec(&a, cfg).expect("encodes");
+        // Far inside the bus's 1 MiB envelope, so an agreement is one message.
+        assert!(bytes.len() < 64 * 1024, "{} bytes", bytes.len());
         let (back, used): (Agreement, usize) =
             bincode::serde::decode_from_slice(&bytes, cfg).expect("decodes");
         assert_eq!(used, bytes.len());
