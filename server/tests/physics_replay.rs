@@ -41,7 +41,12 @@ fn every_trace_matches_rcssserver() {
     let (reports, total) = replay_all();
     // ball_free, collision, dash, kick, turn (the companions are replayed with their
     // main trace)
-    assert_eq!(reports.len(), 5, "{:?}", reports.iter().map(|r| &r.name).collect::<Vec<_>>());
+    assert_eq!(
+        reports.len(),
+        5,
+        "{:?}",
+        reports.iter().map(|r| &r.name).collect::<Vec<_>>()
+    );
     assert!(total.samples > 3000, "{}", total.summary_line());
     assert!(
         total.outside_fraction() <= 0.01,
@@ -51,15 +56,32 @@ fn every_trace_matches_rcssserver() {
     assert!(total.max_pos_err < 0.01, "{}", total.summary_line());
     assert!(total.max_vel_err < 0.01, "{}", total.summary_line());
     for r in &reports {
-        assert!(r.outside_fraction() <= 0.01, "{}: {}", r.name, r.summary_line());
-        assert!(r.max_pos_err < 0.01 && r.max_vel_err < 0.01, "{}: {}", r.name, r.summary_line());
+        assert!(
+            r.outside_fraction() <= 0.01,
+            "{}: {}",
+            r.name,
+            r.summary_line()
+        );
+        assert!(
+            r.max_pos_err < 0.01 && r.max_vel_err < 0.01,
+            "{}: {}",
+            r.name,
+            r.summary_line()
+        );
     }
 }
 
 #[test]
 fn every_kind_of_observation_is_compared() {
     let (_, total) = replay_all();
-    for kind in ["ball", "player", "sense_body", "show", "referee", "player_type"] {
+    for kind in [
+        "ball",
+        "player",
+        "sense_body",
+        "show",
+        "referee",
+        "player_type",
+    ] {
         let (n, _) = total.kinds.get(kind).copied().unwrap_or_default();
         assert!(n > 0, "no {kind} samples");
     }

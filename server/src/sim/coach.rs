@@ -7,10 +7,10 @@ use bridge::types::{PlayMode, Side};
 use bridge::{CoachCommand, TrainerCommand};
 use compact_str::CompactString;
 
-use super::geom::{bound, deg2rad, Vec2};
+use super::geom::{Vec2, bound, deg2rad};
 use super::object::PlayerId;
 use super::params::MAX_PLAYER;
-use super::world::{side_index, World};
+use super::world::{World, side_index};
 
 fn warning(code: &str) -> ServerMessage {
     ServerMessage::Warning(Code::new(code))
@@ -109,7 +109,12 @@ impl World {
     }
 
     /// `Coach::change_player_type` (trainer): no limits on types or substitutions.
-    fn trainer_change_player_type(&mut self, team: &CompactString, unum: u8, type_id: i32) -> ServerMessage {
+    fn trainer_change_player_type(
+        &mut self,
+        team: &CompactString,
+        unum: u8,
+        type_id: i32,
+    ) -> ServerMessage {
         let Some(side) = self.team_by_name(team) else {
             return warning("no_team_found");
         };
@@ -146,7 +151,9 @@ impl World {
         if self.play_mode == PlayMode::PlayOn {
             return warning("cannot_sub_while_playon");
         }
-        if self.params.server.half_time >= 0 && i64::from(self.time) >= self.params.maximum_time_cycles() {
+        if self.params.server.half_time >= 0
+            && i64::from(self.time) >= self.params.maximum_time_cycles()
+        {
             return warning("cannot_sub_while_penalty_shootouts");
         }
         let team = &self.teams[side_index(side)];
@@ -184,7 +191,9 @@ impl World {
         if self.time > 0 {
             return vec![warning("only_before_kick_off")];
         }
-        if self.params.server.half_time >= 0 && i64::from(self.time) >= self.params.maximum_time_cycles() {
+        if self.params.server.half_time >= 0
+            && i64::from(self.time) >= self.params.maximum_time_cycles()
+        {
             return vec![warning("no_subs_left")];
         }
         let ti = side_index(side);

@@ -7,17 +7,17 @@
 //! (rcssserver 19's `Leg::dash` + `Player::applyDashEffect`, see `step.rs`). Out-of-range
 //! numbers are clamped as rcssserver clamps them (`NormalizeKickPower` & co.).
 
+use bridge::PlayerCommand;
 use bridge::command::{Leg, TeamSel};
 use bridge::server_msg::{Code, OkReply, ServerMessage};
 use bridge::types::{PlayMode, Side, ViewQuality, ViewWidth};
-use bridge::PlayerCommand;
 use rand_chacha::rand_core::Rng;
 
-use super::geom::{bound, deg2rad, normalize_angle, RArea, Vec2};
-use super::object::{state, DashOrder, PlayerId};
+use super::geom::{RArea, Vec2, bound, deg2rad, normalize_angle};
+use super::object::{DashOrder, PlayerId, state};
 use super::referee::is_penalty_shoot_out;
 use super::rng::{bernoulli, drand};
-use super::world::{side_index, World};
+use super::world::{World, side_index};
 
 /// What became of a player command.
 #[derive(Debug, Clone, PartialEq)]
@@ -269,7 +269,13 @@ impl World {
     /// `Player::kick`: the ball gets `power * kick_power_rate * (1 - 0.25 dir_diff/pi -
     /// 0.25 dist/kickable_margin)` towards `body + dir`, plus the kick noise, if it is
     /// kickable; a kick outside play is a fault.
-    fn kick<R: Rng + ?Sized>(&mut self, id: PlayerId, power: f64, dir: f64, rng: &mut R) -> CommandResult {
+    fn kick<R: Rng + ?Sized>(
+        &mut self,
+        id: PlayerId,
+        power: f64,
+        dir: f64,
+        rng: &mut R,
+    ) -> CommandResult {
         let sp = self.params.server.clone();
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
@@ -317,7 +323,13 @@ impl World {
     /// (|y|/tackle_width)^e)` for the ball at `(x, y)` in the body frame
     /// (`tackle_back_dist` behind), e = `tackle_exponent` (`foul_exponent` for a foul
     /// on an opponent who can kick). The player is then busy for `tackle_cycles`.
-    fn tackle<R: Rng + ?Sized>(&mut self, id: PlayerId, power_or_angle: f64, foul: bool, rng: &mut R) -> CommandResult {
+    fn tackle<R: Rng + ?Sized>(
+        &mut self,
+        id: PlayerId,
+        power_or_angle: f64,
+        foul: bool,
+        rng: &mut R,
+    ) -> CommandResult {
         let sp = self.params.server.clone();
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
@@ -378,7 +390,11 @@ impl World {
                     eff_power *= 1.0 - 0.5 * (player_2_ball.th().abs() / pi);
                     accel = Vec2::polar(eff_power, angle + p_body);
                 } else {
-                    let power = bound(-sp.max_back_tackle_power, power_or_angle, sp.max_tackle_power);
+                    let power = bound(
+                        -sp.max_back_tackle_power,
+                        power_or_angle,
+                        sp.max_tackle_power,
+                    );
                     let mut eff_power = power * sp.tackle_power_rate;
                     if power >= 0.0 {
                         power_rate = power / sp.max_tackle_power;
@@ -392,7 +408,8 @@ impl World {
                 }
                 let pos_rate = 0.5 + 0.5 * (1.0 - prob);
                 let speed_rate = 0.5 + 0.5 * (ball.vel.r() / (sp.ball_speed_max * sp.ball_decay));
-                let max_rand = kick_rand * sp.tackle_rand_factor * power_rate * (pos_rate + speed_rate);
+                let max_rand =
+                    kick_rand * sp.tackle_rand_factor * power_rate * (pos_rate + speed_rate);
                 let r = drand(rng, 0.0, max_rand);
                 let a = drand(rng, -pi, pi);
                 accel += Vec2::polar(r, a);
@@ -413,7 +430,12 @@ impl World {
     /// `body + dir` (its length stretched by the type's `catchable_area_l_stretch`, with
     /// a probability falling to 0 over the stretched part, times `catch_probability`);
     /// a miss deflects the ball. Then `catch_ban_cycle` cycles without catching.
-    fn goalie_catch<R: Rng + ?Sized>(&mut self, id: PlayerId, dir: f64, rng: &mut R) -> CommandResult {
+    fn goalie_catch<R: Rng + ?Sized>(
+        &mut self,
+        id: PlayerId,
+        dir: f64,
+        rng: &mut R,
+    ) -> CommandResult {
         let sp = self.params.server.clone();
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
@@ -437,8 +459,14 @@ impl World {
         let delta = sp.catchable_area_l * (stretch - 1.0);
         let l_max = sp.catchable_area_l + delta;
         let l_min = sp.catchable_area_l - delta;
-        let max_area = RArea::centered(Vec2::new(l_max * 0.5, 0.0), Vec2::new(l_max, sp.catchable_area_w));
-        let min_area = RArea::centered(Vec2::new(l_min * 0.5, 0.0), Vec2::new(l_min, sp.catchable_area_w));
+        let max_area = RArea::centered(
+            Vec2::new(l_max * 0.5, 0.0),
+            Vec2::new(l_max, sp.catchable_area_w),
+        );
+        let min_area = RArea::centered(
+            Vec2::new(l_min * 0.5, 0.0),
+            Vec2::new(l_min, sp.catchable_area_w),
+        );
         let catch_angle = p.body + deg2rad(bound(sp.minmoment, dir, sp.maxmoment));
         let ball = self.ball.obj.clone();
         let rotated = (ball.pos - p.obj.pos).rotated(-catch_angle);
@@ -495,13 +523,20 @@ impl World {
             return CommandResult::ignored();
         }
         let mut reply = None;
-        if matches!(pm, PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR) {
+        if matches!(
+            pm,
+            PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR
+        ) {
             if pm == PlayMode::BeforeKickOff && sp.forbid_kick_off_offside && x >= -p.obj.size {
-                reply = Some(ServerMessage::Warning(Code::new(Code::MOVING_TO_OPPONENT_FIELD)));
+                reply = Some(ServerMessage::Warning(Code::new(
+                    Code::MOVING_TO_OPPONENT_FIELD,
+                )));
             }
             self.players[id.index()].obj.pos = Vec2::new(x * s, y * s);
             self.collisions();
-        } else if matches!(pm, PlayMode::FreeKickL | PlayMode::FreeKickR) && self.ball_catcher == Some(id) {
+        } else if matches!(pm, PlayMode::FreeKickL | PlayMode::FreeKickR)
+            && self.ball_catcher == Some(id)
+        {
             if sp.goalie_max_moves < 0 || p.goalie_moves_since_catch < sp.goalie_max_moves {
                 let p = &mut self.players[id.index()];
                 p.obj.pos = Vec2::new(x * s, y * s);
@@ -522,7 +557,12 @@ impl World {
     }
 
     /// `Player::change_view`.
-    fn change_view(&mut self, id: PlayerId, width: ViewWidth, quality: Option<ViewQuality>) -> CommandResult {
+    fn change_view(
+        &mut self,
+        id: PlayerId,
+        width: ViewWidth,
+        quality: Option<ViewQuality>,
+    ) -> CommandResult {
         let p = &mut self.players[id.index()];
         match quality {
             None => {

@@ -81,7 +81,11 @@ fn random_type(sp: &ServerParams, pp: &PlayerParams, engine: &mut Mt19937) -> Pl
         trial <= MAX_TRIAL
     } {
         // player_speed_max against stamina_inc_max
-        let d = delta(engine, pp.player_speed_max_delta_min, pp.player_speed_max_delta_max);
+        let d = delta(
+            engine,
+            pp.player_speed_max_delta_min,
+            pp.player_speed_max_delta_max,
+        );
         t.player_speed_max = sp.player_speed_max + d;
         if t.player_speed_max <= 0.0 {
             continue;
@@ -101,7 +105,11 @@ fn random_type(sp: &ServerParams, pp: &PlayerParams, engine: &mut Mt19937) -> Pl
             continue;
         }
         // dash_power_rate against player_size
-        let d = delta(engine, pp.dash_power_rate_delta_min, pp.dash_power_rate_delta_max);
+        let d = delta(
+            engine,
+            pp.dash_power_rate_delta_min,
+            pp.dash_power_rate_delta_max,
+        );
         t.dash_power_rate = sp.dash_power_rate + d;
         if t.dash_power_rate <= 0.0 {
             continue;
@@ -125,7 +133,11 @@ fn random_type(sp: &ServerParams, pp: &PlayerParams, engine: &mut Mt19937) -> Pl
             continue;
         }
         // kickable_margin against kick_rand
-        let d = delta(engine, pp.kickable_margin_delta_min, pp.kickable_margin_delta_max);
+        let d = delta(
+            engine,
+            pp.kickable_margin_delta_min,
+            pp.kickable_margin_delta_max,
+        );
         t.kickable_margin = sp.kickable_margin + d;
         if t.kickable_margin <= 0.0 {
             continue;
@@ -135,7 +147,11 @@ fn random_type(sp: &ServerParams, pp: &PlayerParams, engine: &mut Mt19937) -> Pl
             continue;
         }
         // extra_stamina against effort_max / effort_min
-        let d = delta(engine, pp.extra_stamina_delta_min, pp.extra_stamina_delta_max);
+        let d = delta(
+            engine,
+            pp.extra_stamina_delta_min,
+            pp.extra_stamina_delta_max,
+        );
         t.extra_stamina = sp.extra_stamina + d;
         if t.extra_stamina < 0.0 {
             continue;
@@ -146,7 +162,11 @@ fn random_type(sp: &ServerParams, pp: &PlayerParams, engine: &mut Mt19937) -> Pl
             continue;
         }
         // kick_power_rate against foul_detect_probability
-        let d = delta(engine, pp.kick_power_rate_delta_min, pp.kick_power_rate_delta_max);
+        let d = delta(
+            engine,
+            pp.kick_power_rate_delta_min,
+            pp.kick_power_rate_delta_max,
+        );
         t.kick_power_rate = sp.kick_power_rate + d;
         t.foul_detect_probability =
             sp.foul_detect_probability + d * pp.foul_detect_probability_delta_factor;

@@ -10,14 +10,14 @@ use bridge::types::{PlayMode, RefereeMsg, Side};
 use rand_chacha::rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::geom::{normalize_angle, CArea, RArea, Vec2, EPS};
-use super::object::{state, PlayerId};
+use super::geom::{CArea, EPS, RArea, Vec2, normalize_angle};
+use super::object::{PlayerId, state};
 use super::params::{
     GOAL_AREA_LENGTH, GOAL_AREA_WIDTH, GOAL_POST_RADIUS, KICK_OFF_CLEAR_DISTANCE, MAX_PLAYER,
     PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH, PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH,
 };
 use super::rng::{bernoulli, drand};
-use super::world::{side_index, World};
+use super::world::{World, side_index};
 
 /// `CLEAR_PLAYER_TIME` (referee.cpp): the last cycles of a stoppage in which the
 /// offending team is pushed away from the ball.
@@ -284,7 +284,10 @@ impl World {
         // FoulRef
         if matches!(
             pm,
-            PlayMode::FoulChargeL | PlayMode::FoulChargeR | PlayMode::FoulPushL | PlayMode::FoulPushR
+            PlayMode::FoulChargeL
+                | PlayMode::FoulChargeR
+                | PlayMode::FoulPushL
+                | PlayMode::FoulPushR
         ) {
             self.referee.after_foul_time = 0;
         }
@@ -319,7 +322,13 @@ impl World {
     }
 
     /// `Stadium::tackleTaken`.
-    pub(crate) fn tackle_taken<R: Rng + ?Sized>(&mut self, tackler: PlayerId, accel: Vec2, foul: bool, rng: &mut R) {
+    pub(crate) fn tackle_taken<R: Rng + ?Sized>(
+        &mut self,
+        tackler: PlayerId,
+        accel: Vec2,
+        foul: bool,
+        rng: &mut R,
+    ) {
         self.ball_catcher = None;
         self.ball.obj.accel += accel;
         if !self.refs_on() {
@@ -541,9 +550,13 @@ impl World {
         let pm = self.play_mode;
         let bs = self.params.server.ball_size;
         let ball = self.ball.obj.pos;
-        let clear_dist = if matches!(pm, IllegalDefenseL | IllegalDefenseR | BackPassL | BackPassR)
-            || (matches!(pm, FoulChargeL | FoulPushL) && in_penalty_area(Some(Side::Left), ball, bs))
-            || (matches!(pm, FoulChargeR | FoulPushR) && in_penalty_area(Some(Side::Right), ball, bs))
+        let clear_dist = if matches!(
+            pm,
+            IllegalDefenseL | IllegalDefenseR | BackPassL | BackPassR
+        ) || (matches!(pm, FoulChargeL | FoulPushL)
+            && in_penalty_area(Some(Side::Left), ball, bs))
+            || (matches!(pm, FoulChargeR | FoulPushR)
+                && in_penalty_area(Some(Side::Right), ball, bs))
         {
             GOAL_AREA_LENGTH
         } else {
@@ -562,8 +575,7 @@ impl World {
         );
         let max_x = PITCH_LENGTH * 0.5 + PITCH_MARGIN;
         let max_y = PITCH_WIDTH * 0.5 + PITCH_MARGIN;
-        let ball_at_corner =
-            ball.x.abs() > max_x - clear_dist && ball.y.abs() > max_y - clear_dist;
+        let ball_at_corner = ball.x.abs() > max_x - clear_dist && ball.y.abs() > max_y - clear_dist;
         for _ in 0..10 {
             let mut exist = false;
             for i in 0..self.players.len() {
@@ -639,7 +651,12 @@ impl World {
     }
 
     /// `Referee::checkFoul`: (charge, yellow, red).
-    fn check_foul<R: Rng + ?Sized>(&mut self, tackler: PlayerId, foul: bool, rng: &mut R) -> (bool, bool, bool) {
+    fn check_foul<R: Rng + ?Sized>(
+        &mut self,
+        tackler: PlayerId,
+        foul: bool,
+        rng: &mut R,
+    ) -> (bool, bool, bool) {
         let mut foul_charge = false;
         let mut yellow = false;
         let mut red = false;
@@ -732,7 +749,8 @@ impl World {
             self.say(RefereeMsg::TimeUp);
             self.change_play_mode(PlayMode::TimeOver);
         } else if time >= normal_time {
-            let extra_count = i64::from(self.referee.half_time_count + 1) - i64::from(sp.nr_normal_halfs);
+            let extra_count =
+                i64::from(self.referee.half_time_count + 1) - i64::from(sp.nr_normal_halfs);
             if !self.teams[0].enabled() || !self.teams[1].enabled() {
                 self.say(RefereeMsg::TimeUpWithoutATeam);
                 self.change_play_mode(PlayMode::TimeOver);
@@ -809,7 +827,9 @@ impl World {
             .referee
             .offside_candidates
             .iter()
-            .find(|c| c.player == kicker && self.players[c.player.index()].obj.pos.dist2(ball) < area2)
+            .find(|c| {
+                c.player == kicker && self.players[c.player.index()].obj.pos.dist2(ball) < area2
+            })
             .copied();
         if let Some(c) = hit {
             self.referee.offside_pos = c.pos;
@@ -825,7 +845,10 @@ impl World {
         if is_penalty_shoot_out(pm, None) {
             return;
         }
-        if matches!(pm, PlayMode::BeforeKickOff | PlayMode::KickOffL | PlayMode::KickOffR) {
+        if matches!(
+            pm,
+            PlayMode::BeforeKickOff | PlayMode::KickOffL | PlayMode::KickOffR
+        ) {
             if self.params.kick_off_offside() {
                 // In the kick-off modes players on the wrong half go to its edge;
                 // before kick-off, to a random spot of their own half.
@@ -910,7 +933,11 @@ impl World {
                 }
             }
         }
-        let line = if second > ball_x * s { second } else { ball_x * s };
+        let line = if second > ball_x * s {
+            second
+        } else {
+            ball_x * s
+        };
         let mut cands = Vec::new();
         for (i, p) in self.players.iter().enumerate() {
             if p.enabled && p.side == kside && p.obj.pos.x * s > line && p.unum != kunum {
@@ -1034,7 +1061,9 @@ impl World {
                         if proper {
                             self.award_goal_kick(tside, ball);
                         }
-                    } else if self.referee.fk_kick_taker_dashes != self.players[taker.index()].counters.dash {
+                    } else if self.referee.fk_kick_taker_dashes
+                        != self.players[taker.index()].counters.dash
+                    {
                         if free_kick_faults {
                             self.add_player_state(taker, state::FREE_KICK_FAULT);
                             self.call_free_kick_fault(kside, ball);
@@ -1221,9 +1250,15 @@ impl World {
 
     fn place_players_for_goal_kick(&mut self) {
         let (oppside, center) = if self.play_mode == PlayMode::GoalKickL {
-            (Side::Right, Vec2::new(-PITCH_LENGTH / 2.0 + PENALTY_AREA_LENGTH / 2.0, 0.0))
+            (
+                Side::Right,
+                Vec2::new(-PITCH_LENGTH / 2.0 + PENALTY_AREA_LENGTH / 2.0, 0.0),
+            )
         } else {
-            (Side::Left, Vec2::new(PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH / 2.0, 0.0))
+            (
+                Side::Left,
+                Vec2::new(PITCH_LENGTH / 2.0 - PENALTY_AREA_LENGTH / 2.0, 0.0),
+            )
         };
         let area = RArea::centered(center, Vec2::new(PENALTY_AREA_LENGTH, PENALTY_AREA_WIDTH));
         for p in self.players.iter_mut() {
@@ -1281,7 +1316,10 @@ impl World {
         let ball = self.ball.obj.pos;
         let bs = self.params.server.ball_size;
         if ball.x.abs() > PITCH_LENGTH * 0.5 + bs {
-            let side = self.referee.last_touched.map(|p| self.players[p.index()].side);
+            let side = self
+                .referee
+                .last_touched
+                .map(|p| self.players[p.index()].side);
             if ball.x > PITCH_LENGTH * 0.5 + bs {
                 if side == Some(Side::Right) {
                     self.award_corner_kick(Side::Left, ball);
@@ -1296,7 +1334,11 @@ impl World {
                 }
             }
         } else if ball.y.abs() > PITCH_WIDTH * 0.5 + bs {
-            match self.referee.last_touched.map(|p| self.players[p.index()].side) {
+            match self
+                .referee
+                .last_touched
+                .map(|p| self.players[p.index()].side)
+            {
                 None => self.award_drop_ball(ball),
                 Some(side) => self.award_kick_in(side.opposite(), ball),
             }
@@ -1318,7 +1360,9 @@ impl World {
         if self.referee.indirect_mode {
             self.referee.last_indirect_kicker = Some(kicker);
         }
-        if self.referee.last_touched_time == self.time && self.referee.last_touched_accel_r <= accel_r {
+        if self.referee.last_touched_time == self.time
+            && self.referee.last_touched_accel_r <= accel_r
+        {
             self.referee.last_touched = Some(kicker);
             self.referee.last_touched_accel_r = accel_r;
         } else if self.referee.last_touched_time < self.time {
@@ -1336,7 +1380,10 @@ impl World {
         if pm != PlayMode::PlayOn {
             self.referee.last_touched = None;
         }
-        if matches!(pm, PlayMode::IndirectFreeKickL | PlayMode::IndirectFreeKickR) {
+        if matches!(
+            pm,
+            PlayMode::IndirectFreeKickL | PlayMode::IndirectFreeKickR
+        ) {
             self.referee.last_indirect_kicker = None;
             self.referee.indirect_mode = true;
         } else if pm != PlayMode::PlayOn && pm != PlayMode::DropBall {
@@ -1348,7 +1395,10 @@ impl World {
     /// `TouchRef::checkGoal`.
     fn check_goal(&mut self) -> bool {
         let pm = self.play_mode;
-        if matches!(pm, PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver) {
+        if matches!(
+            pm,
+            PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver
+        ) {
             return false;
         }
         if self.referee.indirect_mode {
@@ -1433,7 +1483,10 @@ impl World {
         let cside = self.players[catcher.index()].side;
         let ball = self.ball.obj.pos;
         let bs = self.params.server.ball_size;
-        let counting = !matches!(pm, PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver);
+        let counting = !matches!(
+            pm,
+            PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver
+        );
         if counting && !in_penalty_area(Some(cside), ball, bs) {
             self.call_catch_fault(cside, ball);
             return;
@@ -1469,7 +1522,10 @@ impl World {
         let cside = self.players[catcher.index()].side;
         let ball = self.ball.obj.pos;
         let bs = self.params.server.ball_size;
-        let counting = !matches!(pm, PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver);
+        let counting = !matches!(
+            pm,
+            PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver
+        );
         if counting && !in_penalty_area(Some(cside), ball, bs) {
             self.call_catch_fault(cside, ball);
             return;
@@ -1604,8 +1660,18 @@ impl World {
         }
         let bs = self.params.server.ball_size;
         for (modes, side, ind, direct) in [
-            ([FoulChargeL, FoulPushL], Side::Left, IndirectFreeKickR, FreeKickR),
-            ([FoulChargeR, FoulPushR], Side::Right, IndirectFreeKickL, FreeKickL),
+            (
+                [FoulChargeL, FoulPushL],
+                Side::Left,
+                IndirectFreeKickR,
+                FreeKickR,
+            ),
+            (
+                [FoulChargeR, FoulPushR],
+                Side::Right,
+                IndirectFreeKickL,
+                FreeKickL,
+            ),
         ] {
             if modes.contains(&pm) {
                 self.referee.after_foul_time += 1;
@@ -1694,7 +1760,9 @@ impl World {
         let mut right = 0;
         for p in self.players.iter().filter(|p| p.enabled) {
             if ball_x < 0.0 && self.referee.id_last_kicker_side == Some(Side::Right) {
-                if p.side == Side::Left && p.obj.pos.x < -PITCH_LENGTH / 2.0 + sp.illegal_defense_dist_x {
+                if p.side == Side::Left
+                    && p.obj.pos.x < -PITCH_LENGTH / 2.0 + sp.illegal_defense_dist_x
+                {
                     left += 1;
                 }
             } else if ball_x > 0.0
@@ -1790,7 +1858,10 @@ impl World {
         let mut check_l = self.penalty_check_players(Side::Left);
         let mut check_r = self.penalty_check_players(Side::Right);
         if self.params.server.pen_coach_moves_players
-            && matches!(pm, PenaltyReadyL | PenaltyReadyR | PenaltyTakenL | PenaltyTakenR)
+            && matches!(
+                pm,
+                PenaltyReadyL | PenaltyReadyR | PenaltyTakenL | PenaltyTakenR
+            )
         {
             if !check_l {
                 self.penalty_place_all_players(Side::Left);
@@ -1813,7 +1884,8 @@ impl World {
     fn penalty_handle_timeout(&mut self, mut check_l: bool, mut check_r: bool) {
         use PlayMode::*;
         let pm = self.play_mode;
-        if self.params.server.pen_coach_moves_players && matches!(pm, PenaltySetupL | PenaltySetupR) {
+        if self.params.server.pen_coach_moves_players && matches!(pm, PenaltySetupL | PenaltySetupR)
+        {
             if !check_l {
                 self.penalty_place_all_players(Side::Left);
             }
@@ -1824,7 +1896,10 @@ impl World {
             check_r = true;
         }
         let taker = self.referee.cur_pen_taker;
-        if matches!(pm, PenaltyMissL | PenaltyScoreL | PenaltyMissR | PenaltyScoreR) {
+        if matches!(
+            pm,
+            PenaltyMissL | PenaltyScoreL | PenaltyMissR | PenaltyScoreR
+        ) {
             self.penalty_init();
         } else if check_l && check_r {
             match pm {
@@ -1845,7 +1920,10 @@ impl World {
         use PlayMode::*;
         let pm = self.play_mode;
         self.referee.pen_timer -= 1;
-        if matches!(pm, PenaltyScoreL | PenaltyScoreR | PenaltyMissL | PenaltyMissR) {
+        if matches!(
+            pm,
+            PenaltyScoreL | PenaltyScoreR | PenaltyMissL | PenaltyMissR
+        ) {
             let ball = self.ball.obj.pos;
             let taker = self.referee.cur_pen_taker;
             self.place_ball_side(taker, ball);
@@ -1874,7 +1952,10 @@ impl World {
                     }
                 }
             }
-        } else if matches!(pm, PenaltyReadyL | PenaltyReadyR | PenaltyTakenL | PenaltyTakenR) {
+        } else if matches!(
+            pm,
+            PenaltyReadyL | PenaltyReadyR | PenaltyTakenL | PenaltyTakenR
+        ) {
             if self.params.server.pen_coach_moves_players {
                 if !check_l {
                     self.penalty_place_all_players(Side::Left);
@@ -1932,13 +2013,19 @@ impl World {
             && kside == taker
         {
             self.penalty_foul(taker);
-        } else if matches!(pm, PenaltyReadyL | PenaltyTakenL | PenaltyReadyR | PenaltyTakenR) {
+        } else if matches!(
+            pm,
+            PenaltyReadyL | PenaltyTakenL | PenaltyReadyR | PenaltyTakenR
+        ) {
             let taken = match taker {
                 Side::Left => &self.referee.left_pen_taken,
                 Side::Right => &self.referee.right_pen_taken,
             };
             let last_side = self.team_of(self.referee.pen_last_taker);
-            if matches!(pm, PenaltyReadyL | PenaltyReadyR) && kside == taker && taken.contains(&kunum) {
+            if matches!(pm, PenaltyReadyL | PenaltyReadyR)
+                && kside == taker
+                && taken.contains(&kunum)
+            {
                 self.penalty_foul(taker);
             } else if last_side == Some(taker) && self.referee.pen_last_taker != Some(kicker) {
                 self.penalty_foul(taker);
@@ -1968,7 +2055,12 @@ impl World {
         }
     }
 
-    fn penalty_tackle_taken<R: Rng + ?Sized>(&mut self, tackler: PlayerId, foul: bool, rng: &mut R) {
+    fn penalty_tackle_taken<R: Rng + ?Sized>(
+        &mut self,
+        tackler: PlayerId,
+        foul: bool,
+        rng: &mut R,
+    ) {
         if !is_penalty_shoot_out(self.play_mode, None) {
             return;
         }
@@ -2104,7 +2196,10 @@ impl World {
     fn penalty_check_players(&self, side: Side) -> bool {
         use PlayMode::*;
         let pm = self.play_mode;
-        if matches!(pm, PenaltyMissL | PenaltyMissR | PenaltyScoreL | PenaltyScoreR) {
+        if matches!(
+            pm,
+            PenaltyMissL | PenaltyMissR | PenaltyScoreL | PenaltyScoreR
+        ) {
             return true;
         }
         let mut outside = 0;
@@ -2162,7 +2257,9 @@ impl World {
         if check {
             if let Some(o) = outside_player {
                 let unum = self.players[o].unum;
-                if (side == Side::Left && pm == PenaltySetupL && self.referee.left_pen_taken.contains(&unum))
+                if (side == Side::Left
+                    && pm == PenaltySetupL
+                    && self.referee.left_pen_taken.contains(&unum))
                     || (side == Side::Right
                         && pm == PenaltySetupR
                         && self.referee.right_pen_taken.contains(&unum))
@@ -2210,8 +2307,14 @@ impl World {
     }
 
     fn place_taker_team_players(&mut self) {
-        let taken = matches!(self.play_mode, PlayMode::PenaltyTakenL | PlayMode::PenaltyTakenR);
-        let taker = self.referee.pen_last_taker.or_else(|| self.candidate_taker());
+        let taken = matches!(
+            self.play_mode,
+            PlayMode::PenaltyTakenL | PlayMode::PenaltyTakenR
+        );
+        let taker = self
+            .referee
+            .pen_last_taker
+            .or_else(|| self.candidate_taker());
         let ps = self.pen_side_sign();
         let wait_b = Vec2::new(-ps * (PITCH_LENGTH / 2.0 + 2.0), 25.0);
         let wait_t = Vec2::new(-ps * (PITCH_LENGTH / 2.0 + 2.0), -25.0);
@@ -2241,7 +2344,10 @@ impl World {
     }
 
     fn place_other_team_players(&mut self) {
-        let taken = matches!(self.play_mode, PlayMode::PenaltyTakenL | PlayMode::PenaltyTakenR);
+        let taken = matches!(
+            self.play_mode,
+            PlayMode::PenaltyTakenL | PlayMode::PenaltyTakenR
+        );
         let dist = self.params.server.pen_max_goalie_dist_x;
         let pen_side = self.referee.pen_side;
         let goalie_line = if pen_side == Some(Side::Left) {

@@ -20,13 +20,13 @@
 use bridge::types::{PlayMode, Side};
 use rand_chacha::rand_core::Rng;
 
-use super::geom::{bound, deg2rad, normalize_angle, CArea, Vec2, EPS};
-use super::object::{state, Collisions, Object, PlayerId};
+use super::Event;
+use super::geom::{CArea, EPS, Vec2, bound, deg2rad, normalize_angle};
+use super::object::{Collisions, Object, PlayerId, state};
 use super::params::{GOAL_POST_RADIUS, MAX_PLAYER, PITCH_LENGTH, WIND_WEIGHT};
 use super::referee::is_stoppage;
 use super::rng::drand;
 use super::world::World;
-use super::Event;
 
 /// `MPObject::noise`: a random vector of length in `[0, randp * |vel|)`.
 fn noise<R: Rng + ?Sized>(obj: &Object, rng: &mut R) -> Vec2 {
@@ -55,7 +55,10 @@ fn wind<R: Rng + ?Sized>(obj: &Object, wind_vector: Vec2, wind_rand: f64, rng: &
 fn nearest_post(pos: Vec2, size: f64, goal_width: f64) -> CArea {
     let x = PITCH_LENGTH * 0.5 - GOAL_POST_RADIUS;
     let y = goal_width * 0.5 + GOAL_POST_RADIUS;
-    let c = Vec2::new(if pos.x > 0.0 { x } else { -x }, if pos.y > 0.0 { y } else { -y });
+    let c = Vec2::new(
+        if pos.x > 0.0 { x } else { -x },
+        if pos.y > 0.0 { y } else { -y },
+    );
     CArea::new(c, GOAL_POST_RADIUS + size)
 }
 
@@ -384,13 +387,18 @@ impl World {
             1.0
         };
         let leg_accel = |leg: &LegPlan, consumed: f64, effort: f64, body: f64, dpr: f64| {
-            let actual = if leg.back { consumed / -2.0 * 2.0 } else { consumed * 2.0 };
+            let actual = if leg.back {
+                consumed / -2.0 * 2.0
+            } else {
+                consumed * 2.0
+            };
             let _ = leg.power;
             // rcssserver (leg.cpp) tests the normalised direction but computes the rate
             // from the direction as sent.
             let rate = if leg.dir.abs() > 90.0 {
                 sp.back_dash_rate
-                    - ((sp.back_dash_rate - sp.side_dash_rate) * (1.0 - (leg.raw_dir.abs() - 90.0) / 90.0))
+                    - ((sp.back_dash_rate - sp.side_dash_rate)
+                        * (1.0 - (leg.raw_dir.abs() - 90.0) / 90.0))
             } else {
                 sp.side_dash_rate + ((1.0 - sp.side_dash_rate) * (1.0 - leg.raw_dir.abs() / 90.0))
             };

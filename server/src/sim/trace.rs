@@ -92,6 +92,10 @@ pub struct Report {
     pub kinds: BTreeMap<&'static str, (usize, usize)>,
     /// The worst values, worst first (at most [`Report::WORST`]).
     pub worst: Vec<Mismatch>,
+    /// Values compared against 6-significant-digit prints, and how many of ours print
+    /// to exactly the same digits.
+    pub printed: usize,
+    pub printed_identical: usize,
     pub notes: Vec<String>,
 }
 
@@ -111,6 +115,8 @@ impl Report {
         self.outside += o.outside;
         self.max_pos_err = self.max_pos_err.max(o.max_pos_err);
         self.max_vel_err = self.max_vel_err.max(o.max_vel_err);
+        self.printed += o.printed;
+        self.printed_identical += o.printed_identical;
         for (k, (n, bad)) in &o.kinds {
             let e = self.kinds.entry(k).or_default();
             e.0 += n;
@@ -156,6 +162,11 @@ impl Report {
         for (k, (n, bad)) in &self.kinds {
             let _ = writeln!(out, "  {k:<12} {n:>6} samples, {bad:>4} outside");
         }
+        let _ = writeln!(
+            out,
+            "  {} of {} values print to the same 6 significant digits as rcssserver's",
+            self.printed_identical, self.printed
+        );
         for n in &self.notes {
             let _ = writeln!(out, "  note: {n}");
         }
@@ -226,6 +237,13 @@ impl Sample<'_> {
         if err.is_nan() { f64::INFINITY } else { err }
     }
     fn six(&mut self, what: &str, ours: f64, theirs: f64) -> f64 {
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        bridge::num::write_g6(&mut a, ours);
+        bridge::num::write_g6(&mut b, theirs);
+        self.report.printed += 1;
+        if a == b {
+            self.report.printed_identical += 1;
+        }
         self.value(what, ours, theirs, six_digit_tolerance(theirs))
     }
     fn pos(&mut self, what: &str, ours: f64, theirs: f64) {
@@ -290,7 +308,11 @@ fn parse_show(line_no: usize, text: &str) -> Option<Show> {
             .map(str::to_string)
             .collect();
         if tokens.len() > 2 && (tokens[0] == "l" || tokens[0] == "r") {
-            let side = if tokens[0] == "l" { Side::Left } else { Side::Right };
+            let side = if tokens[0] == "l" {
+                Side::Left
+            } else {
+                Side::Right
+            };
             if let Ok(unum) = tokens[1].parse::<u8>() {
                 players.push((side, unum, tokens[2..].to_vec()));
             }
@@ -325,6 +347,10 @@ fn is_player_sense_body(l: &TranscriptLine) -> bool {
     l.direction == Direction::FromServer && l.port == 6000 && l.payload.starts_with(b"(sense_body ")
 }
 
+fn is_player_hear(l: &TranscriptLine) -> bool {
+    l.direction == Direction::FromServer && l.port == 6000 && l.payload.starts_with(b"(hear ")
+}
+
 fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
     let text = std::fs::read(path).map_err(|source| TraceError::Io {
         path: path.to_path_buf(),
@@ -334,9 +360,10 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
         path: path.to_path_buf(),
         source,
     })?;
-    let name = path
-        .file_name()
-        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
     let mut team = None;
     let mut version = 3.0;
     let mut goalie = false;
@@ -378,13 +405,28 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
         why: "no (init ...) of a player".into(),
     })?;
     // blocks
-    let starts: Vec<usize> = (0..lines.len()).filter(|&i| is_player_sense_body(&lines[i])).collect();
+    // A block starts at a sense_body, or at the referee announcements of the step that
+    // rcssserver sent just before it.
+    let starts: Vec<usize> = (0..lines.len())
+        .filter(|&i| is_player_sense_body(&lines[i]))
+        .map(|mut i| {
+            while i > 0 && is_player_hear(&lines[i - 1]) {
+                i -= 1;
+            }
+            i
+        })
+        .collect();
     let mut blocks = Vec::new();
-    let n0 = starts.iter().filter(|&&i| lines[i].cycle == 0).count() as i64;
+    let n0 = (0..lines.len())
+        .filter(|&i| is_player_sense_body(&lines[i]) && lines[i].cycle == 0)
+        .count() as i64;
     let mut ord: BTreeMap<u32, i64> = BTreeMap::new();
     for (k, &s) in starts.iter().enumerate() {
         let end = starts.get(k + 1).copied().unwrap_or(lines.len());
-        let c = lines[s].cycle;
+        let c = lines[s..end]
+            .iter()
+            .find(|l| is_player_sense_body(l))
+            .map_or(lines[s].cycle, |l| l.cycle);
         let o = ord.entry(c).or_insert(0);
         let key = if c == 0 { (0, *o - n0) } else { (c, *o) };
         *o += 1;
@@ -460,7 +502,10 @@ fn companions(main: &Path) -> (Vec<PathBuf>, Option<PathBuf>) {
     }) {
         for e in rd.flatten() {
             let n = e.file_name().to_string_lossy().into_owned();
-            if let Some(mid) = n.strip_prefix(&format!("{stem}.")).and_then(|r| r.strip_suffix(".txt")) {
+            if let Some(mid) = n
+                .strip_prefix(&format!("{stem}."))
+                .and_then(|r| r.strip_suffix(".txt"))
+            {
                 if mid != "rcg" && !mid.is_empty() {
                     comp.push(dir.join(&n));
                 }
@@ -535,9 +580,10 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
             })?;
         let unum = world.players()[id.index()].unum;
         if f.unum.is_some_and(|u| u != unum) {
-            report
-                .notes
-                .push(format!("{}: joined as {unum}, rcssserver said {:?}", f.name, f.unum));
+            report.notes.push(format!(
+                "{}: joined as {unum}, rcssserver said {:?}",
+                f.name, f.unum
+            ));
         }
         ids.push(id);
     }
@@ -574,7 +620,15 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
     let first = main.blocks.first().map_or(main.lines.len(), |b| b.1);
     let mut pending: Vec<(u32, String)> = Vec::new();
     for l in &main.lines[..first] {
-        apply_line(&mut world, ids[0], l, &mut rng, &mut pending, &mut report, &main.name);
+        apply_line(
+            &mut world,
+            ids[0],
+            l,
+            &mut rng,
+            &mut pending,
+            &mut report,
+            &main.name,
+        );
     }
     pending.clear();
     world.drain_events();
@@ -639,7 +693,15 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
                     }
                 }
             } else {
-                apply_line(&mut world, ids[0], l, &mut rng, &mut ours, &mut report, &main.name);
+                apply_line(
+                    &mut world,
+                    ids[0],
+                    l,
+                    &mut rng,
+                    &mut ours,
+                    &mut report,
+                    &main.name,
+                );
             }
         }
         // companions' commands of this cycle
@@ -647,7 +709,15 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
             if let Some(&(s, e)) = comp_blocks[ci].get(&key) {
                 for l in &c.lines[s..e] {
                     if l.direction == Direction::ToServer {
-                        apply_line(&mut world, ids[ci + 1], l, &mut rng, &mut ours, &mut report, &c.name);
+                        apply_line(
+                            &mut world,
+                            ids[ci + 1],
+                            l,
+                            &mut rng,
+                            &mut ours,
+                            &mut report,
+                            &c.name,
+                        );
                     }
                 }
             }
@@ -743,7 +813,10 @@ fn check_player_types(main: &ClientFile, world: &World, report: &mut Report) {
             continue;
         };
         n += 1;
-        let Some(ours) = usize::try_from(t.id).ok().and_then(|i| world.player_types().get(i)) else {
+        let Some(ours) = usize::try_from(t.id)
+            .ok()
+            .and_then(|i| world.player_types().get(i))
+        else {
             bad += 1;
             continue;
         };
@@ -827,19 +900,47 @@ fn compare_global(world: &World, g: &SeeGlobal, line: usize, file: &str, report:
                 s.pos(&format!("{tag} y"), p.pos().y, gp.pos.1);
                 s.vel(&format!("{tag} vx"), p.vel().x, gp.vel.0);
                 s.vel(&format!("{tag} vy"), p.vel().y, gp.vel.1);
-                s.value(&format!("{tag} body"), p.body * RAD2DEG, gp.body, 0.5 + 1e-6);
-                s.value(&format!("{tag} neck"), p.neck * RAD2DEG, gp.neck, 0.5 + 1e-6);
+                s.value(
+                    &format!("{tag} body"),
+                    p.body * RAD2DEG,
+                    gp.body,
+                    0.5 + 1e-6,
+                );
+                s.value(
+                    &format!("{tag} neck"),
+                    p.neck * RAD2DEG,
+                    gp.neck,
+                    0.5 + 1e-6,
+                );
                 let f = p.flags();
-                s.exact(&format!("{tag} kick flag"), f64::from(u8::from(f.kick)), f64::from(u8::from(gp.flags.kick)));
-                s.exact(&format!("{tag} tackle flag"), f64::from(u8::from(f.tackle)), f64::from(u8::from(gp.flags.tackle)));
-                s.exact(&format!("{tag} foul flag"), f64::from(u8::from(f.foul)), f64::from(u8::from(gp.flags.foul)));
+                s.exact(
+                    &format!("{tag} kick flag"),
+                    f64::from(u8::from(f.kick)),
+                    f64::from(u8::from(gp.flags.kick)),
+                );
+                s.exact(
+                    &format!("{tag} tackle flag"),
+                    f64::from(u8::from(f.tackle)),
+                    f64::from(u8::from(gp.flags.tackle)),
+                );
+                s.exact(
+                    &format!("{tag} foul flag"),
+                    f64::from(u8::from(f.foul)),
+                    f64::from(u8::from(gp.flags.foul)),
+                );
                 s.finish("player");
             }
         }
     }
 }
 
-fn compare_sense_body(world: &World, id: PlayerId, l: &TranscriptLine, file: &str, report: &mut Report) {
+fn compare_sense_body(
+    world: &World,
+    id: PlayerId,
+    l: &TranscriptLine,
+    file: &str,
+    report: &mut Report,
+) {
     let Ok(d) = ServerMessage::decode(&l.payload) else {
         return;
     };
@@ -870,9 +971,21 @@ fn compare_sense_body(world: &World, id: PlayerId, l: &TranscriptLine, file: &st
         s.exact(what, f64::from(ours), f64::from(theirs));
     }
     let col = p.sensed_collision;
-    s.exact("ball collision", f64::from(u8::from(col.ball)), f64::from(u8::from(sb.collision.ball)));
-    s.exact("player collision", f64::from(u8::from(col.player)), f64::from(u8::from(sb.collision.player)));
-    s.exact("post collision", f64::from(u8::from(col.post)), f64::from(u8::from(sb.collision.post)));
+    s.exact(
+        "ball collision",
+        f64::from(u8::from(col.ball)),
+        f64::from(u8::from(sb.collision.ball)),
+    );
+    s.exact(
+        "player collision",
+        f64::from(u8::from(col.player)),
+        f64::from(u8::from(sb.collision.player)),
+    );
+    s.exact(
+        "post collision",
+        f64::from(u8::from(col.post)),
+        f64::from(u8::from(sb.collision.post)),
+    );
     s.finish("sense_body");
 }
 
@@ -882,7 +995,11 @@ fn compare_show(world: &World, show: &Show, file: &str, report: &mut Report) {
             continue;
         };
         let p = &world.players()[id.index()];
-        let num = |i: usize| f.get(i).and_then(|t| t.parse::<f64>().ok()).unwrap_or(f64::NAN);
+        let num = |i: usize| {
+            f.get(i)
+                .and_then(|t| t.parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
         let mut s = Sample {
             report,
             file,
@@ -894,12 +1011,26 @@ fn compare_show(world: &World, show: &Show, file: &str, report: &mut Report) {
             .get(1)
             .and_then(|t| t.strip_prefix("0x"))
             .and_then(|h| u32::from_str_radix(h, 16).ok());
-        s.exact("state", f64::from(p.state), state.map_or(f64::NAN, f64::from));
+        s.exact(
+            "state",
+            f64::from(p.state),
+            state.map_or(f64::NAN, f64::from),
+        );
         // type state x y vx vy body neck
         let body = num(6);
         let neck = num(7);
-        s.value("body", p.body * RAD2DEG, body, 0.0005 + six_digit_tolerance(body));
-        s.value("neck", p.neck * RAD2DEG, neck, 0.0005 + six_digit_tolerance(neck));
+        s.value(
+            "body",
+            p.body * RAD2DEG,
+            body,
+            0.0005 + six_digit_tolerance(body),
+        );
+        s.value(
+            "neck",
+            p.neck * RAD2DEG,
+            neck,
+            0.0005 + six_digit_tolerance(neck),
+        );
         if let Some(si) = f.iter().position(|t| t == "s") {
             s.six("stamina", p.stamina, num(si + 1));
             s.six("effort", p.effort, num(si + 2));

@@ -2,21 +2,21 @@
 //! owns, and the stadium-level operations (joining, ball placement, play-mode changes,
 //! kick-off, half time, substitutions, cards).
 
+use bridge::PlayerType;
 use bridge::params::PlayerTypeTraits;
 use bridge::server_msg::{Code, ServerMessage};
 use bridge::types::{PlayMode, RefereeMsg, Side};
-use bridge::PlayerType;
 use rand_chacha::rand_core::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::geom::{RArea, Vec2};
-use super::object::{state, Arm, Ball, Card, Object, Player, PlayerId};
+use super::object::{Arm, Ball, Card, Object, Player, PlayerId, state};
 use super::params::{
-    Params, GOAL_DEPTH, GOAL_POST_RADIUS, MAX_PLAYER, PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH,
+    GOAL_DEPTH, GOAL_POST_RADIUS, MAX_PLAYER, PITCH_LENGTH, PITCH_MARGIN, PITCH_WIDTH, Params,
 };
 use super::referee::RefereeState;
 use super::rng::drand;
-use super::{hetero, Event};
+use super::{Event, hetero};
 
 /// One team (rcssserver `Team`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -206,7 +206,8 @@ impl World {
         if params.player.random_seed < 0 {
             params.player.random_seed = (rng.next_u32() >> 1) as i32;
         }
-        let player_types = hetero::generate(&params.server, &params.player, params.player.random_seed);
+        let player_types =
+            hetero::generate(&params.server, &params.player, params.player.random_seed);
         let n_types = player_types.len();
         let sp = params.server.clone();
         let weather = if sp.wind_none {
@@ -387,7 +388,12 @@ impl World {
 
     /// A player connects (`Stadium::initPlayer`, `Team::newPlayer`, `Player::init`).
     /// The first team name seen plays left, the second right.
-    pub fn add_player(&mut self, team: &str, version: f64, goalie: bool) -> Result<PlayerId, JoinError> {
+    pub fn add_player(
+        &mut self,
+        team: &str,
+        version: f64,
+        goalie: bool,
+    ) -> Result<PlayerId, JoinError> {
         let sp = &self.params.server;
         if (!sp.fixed_teamname_l.is_empty() && sp.fixed_teamname_l == team)
             || (!sp.fixed_teamname_r.is_empty() && sp.fixed_teamname_r == team)
@@ -495,7 +501,11 @@ impl World {
         }
         let p = &mut self.players[id.index()];
         if p.enabled {
-            tracing::info!(side = p.side.as_str(), unum = p.unum, "a player disconnected");
+            tracing::info!(
+                side = p.side.as_str(),
+                unum = p.unum,
+                "a player disconnected"
+            );
         }
         p.enabled = false;
         let cards = p.state & (state::YELLOW_CARD | state::RED_CARD);
@@ -614,7 +624,8 @@ impl World {
                 Team::add_count(&mut self.teams[ti].ptype_used_count, t, 1);
             }
             if self.params.player.allow_mult_default_type
-                || (self.params.server.nr_normal_halfs == 0 && self.params.server.nr_extra_halfs == 0)
+                || (self.params.server.nr_normal_halfs == 0
+                    && self.params.server.nr_extra_halfs == 0)
             {
                 continue;
             }
@@ -795,7 +806,10 @@ impl World {
     pub(crate) fn place_players_in_field(&mut self) {
         let fld = RArea::centered(
             Vec2::ZERO,
-            Vec2::new(PITCH_LENGTH + PITCH_MARGIN * 2.0, PITCH_WIDTH + PITCH_MARGIN * 2.0),
+            Vec2::new(
+                PITCH_LENGTH + PITCH_MARGIN * 2.0,
+                PITCH_WIDTH + PITCH_MARGIN * 2.0,
+            ),
         );
         for p in self.players.iter_mut().filter(|p| p.enabled) {
             if !fld.contains(p.obj.pos) {
@@ -892,7 +906,13 @@ impl World {
     /// `Stadium::movePlayer` (the trainer's move): position, optionally the body
     /// direction (radians) and the velocity; the neck stays relative to the body and the
     /// acceleration is kept. Overlaps are resolved right away.
-    pub(crate) fn move_player(&mut self, id: PlayerId, pos: Vec2, dir: Option<f64>, vel: Option<Vec2>) {
+    pub(crate) fn move_player(
+        &mut self,
+        id: PlayerId,
+        pos: Vec2,
+        dir: Option<f64>,
+        vel: Option<Vec2>,
+    ) {
         let p = &mut self.players[id.index()];
         let angle = dir.unwrap_or(p.body);
         p.obj.pos = pos;
