@@ -19,7 +19,7 @@
 //! - [`sketch`]: an ASCII drawing of a formation on the pitch, with a legend.
 //!
 //! ```
-//! use config::{Agreement, AgreementSlot, Point, SetPlayKind, Side, UnitKind, nearest_point_in};
+//! use config::{Agreement, AgreementSlot, Point, SetPlayKind, Side, nearest_point_in};
 //!
 //! let mut slot = AgreementSlot::new(Agreement::default_shipped());
 //! let a = slot.current();
