@@ -187,7 +187,8 @@ impl World {
 
     /// `OnlineCoach::change_player_types` (before the first kick-off only).
     fn coach_change_player_types(&mut self, side: Side, list: &[(u8, i32)]) -> Vec<ServerMessage> {
-        let pp = self.params.player.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let pp = &params.player;
         if self.time > 0 {
             return vec![warning("only_before_kick_off")];
         }

@@ -276,7 +276,8 @@ impl World {
         dir: f64,
         rng: &mut R,
     ) -> CommandResult {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
         }
@@ -330,7 +331,8 @@ impl World {
         foul: bool,
         rng: &mut R,
     ) -> CommandResult {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
         }
@@ -436,7 +438,8 @@ impl World {
         dir: f64,
         rng: &mut R,
     ) -> CommandResult {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         if self.players[id.index()].command_done {
             return CommandResult::ignored();
         }
@@ -510,7 +513,8 @@ impl World {
     /// team; a warning for the other half with `forbid_kick_off_offside`), and for the
     /// goalie holding the ball in a free kick up to `goalie_max_moves` times.
     fn player_move(&mut self, id: PlayerId, x: f64, y: f64) -> CommandResult {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let pm = self.play_mode;
         let p = &self.players[id.index()];
         if p.command_done {

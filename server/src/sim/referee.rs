@@ -732,7 +732,8 @@ impl World {
         if pm == PlayMode::BeforeKickOff || pm == PlayMode::TimeOver || is_stoppage(pm) {
             return;
         }
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let half = i64::from(self.params.half_time_cycles());
         if half <= 0 {
             return;
@@ -2153,7 +2154,8 @@ impl World {
     }
 
     fn penalty_check_score(&mut self) {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let taken = self.referee.pen_nr_taken;
         let (lp, rp) = (
             self.teams[0].pen_point as i32,

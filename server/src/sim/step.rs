@@ -327,7 +327,8 @@ impl World {
     /// `(left.bx - right.bx) / (2 * player_size)` (bx: along the body) times the turn
     /// noise factor.
     fn apply_dash_effect<R: Rng + ?Sized>(&mut self, id: PlayerId, rng: &mut R) {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let pm = self.play_mode;
         let p = &mut self.players[id.index()];
         let Some(order) = p.dash_order.take() else {
@@ -625,7 +626,8 @@ impl World {
         if !self.params.server.auto_mode {
             return;
         }
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let limit = self.params.maximum_time_cycles();
         if self.play_mode == PlayMode::BeforeKickOff && i64::from(self.time) < limit {
             if self.connected_players() == MAX_PLAYER * 2 || self.time > 0 {

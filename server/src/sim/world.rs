@@ -169,7 +169,7 @@ impl BallPosInfo {
 /// and a clone of the RNG continues identically.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
-    pub(crate) params: Params,
+    pub(crate) params: std::sync::Arc<Params>,
     pub(crate) player_types: Vec<PlayerType>,
     pub(crate) ball: Ball,
     pub(crate) players: Vec<Player>,
@@ -257,7 +257,7 @@ impl World {
             game_over: false,
         };
         let mut world = World {
-            params,
+            params: std::sync::Arc::new(params),
             player_types,
             ball,
             players,
@@ -440,7 +440,8 @@ impl World {
 
     /// `Player::init`.
     fn init_player(&mut self, id: PlayerId, version: f64, goalie: bool) {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         let team = self.teams[side_index(self.players[id.index()].side)].clone();
         let p = &mut self.players[id.index()];
         p.version = version;
@@ -730,7 +731,8 @@ impl World {
     /// only at the start of a half. Normal-time kick-offs recover the players; the
     /// first one assigns the player types.
     pub fn kick_off(&mut self) {
-        let sp = self.params.server.clone();
+        let params = std::sync::Arc::clone(&self.params);
+        let sp = &params.server;
         if sp.keepaway {
             self.change_play_mode(PlayMode::PlayOn);
             return;
