@@ -124,6 +124,12 @@ impl BusConfig {
                 if self.mode == Mode::Client {
                     set(&mut c, "connect/timeout_ms", "10000")?;
                 }
+                // A router sleeps `scouting/delay` (500 ms by default) at start-up to let
+                // multicast scouting find peers; with scouting off there is nothing to
+                // wait for.
+                if self.mode == Mode::Router && !self.multicast_scouting {
+                    set(&mut c, "scouting/delay", "0")?;
+                }
                 if self.mode != Mode::Peer || !self.listen.is_empty() {
                     // Nothing to add: the mode's listen default, or the endpoints below.
                 } else if !self.connect.is_empty() {

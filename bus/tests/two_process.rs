@@ -261,7 +261,14 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
     rt.block_on(async {
         let team = "gamma";
         let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let t0 = Instant::now();
         let router = bus::router::start(&ep).await.map_err(|e| e.to_string())?;
+        // zenoh's router would sleep its 500 ms scouting delay; with scouting off we skip it.
+        let up = t0.elapsed();
+        ensure(
+            up < Duration::from_millis(400),
+            format!("router took {up:?} to start"),
+        )?;
         let mut player = open(
             &BusConfig::client(&ep),
             team,
