@@ -27,6 +27,8 @@ pub struct Args {
     command: BusCommand,
 }
 
+// Parsed once per run: the size difference between variants costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, clap::Subcommand)]
 enum BusCommand {
     /// Measure publish-to-deliver latency over loopback: bare zenoh against the bus.
