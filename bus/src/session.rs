@@ -459,8 +459,9 @@ impl TeamBus {
     pub async fn wait_incoming(&mut self, timeout: Duration) -> bool {
         match tokio::time::timeout(timeout, self.rx.recv()).await {
             Ok(Some((key, bytes))) => {
-                self.ingest(key, bytes);
-                self.pump();
+                let now = self.context().cycle;
+                self.ingest(key, bytes, now);
+                self.pump(now);
                 true
             }
             _ => false,
@@ -475,7 +476,7 @@ impl TeamBus {
     }
 
     fn pump_until(&mut self, cycle: u32) {
-        self.pump();
+        self.pump(cycle);
         while let Some(a) = self.shaper.poll_deliver(cycle) {
             match a.message {
                 Item::Team(h) => self.team_inbox.push_back(h),
@@ -484,17 +485,17 @@ impl TeamBus {
         }
     }
 
-    fn pump(&mut self) {
+    /// Takes in everything queued, as arrived at cycle `now`.
+    fn pump(&mut self, now: u32) {
         while let Ok((key, bytes)) = self.rx.try_recv() {
-            self.ingest(key, bytes);
+            self.ingest(key, bytes, now);
         }
     }
 
-    fn ingest(&mut self, key: String, bytes: Vec<u8>) {
+    fn ingest(&mut self, key: String, bytes: Vec<u8>, now: u32) {
         if self.keys.is_telemetry(&key) {
             return;
         }
-        let now = self.context().cycle;
         let env = match self.verifier.verify(&key, &bytes, Some(now)) {
             Ok(env) => env,
             Err(r) => {

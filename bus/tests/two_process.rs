@@ -1,4 +1,5 @@
-//! Real zenoh sessions on loopback, in two (or three) OS processes.
+//! Real zenoh sessions on loopback, in two (or three) OS processes, plus one test with
+//! both nodes in this process (the shaping through the zenoh transport).
 //!
 //! The children are this test binary itself (`std::env::current_exe()`), told their
 //! role by the `BUS_TEST_ROLE` environment variable; that is why this target has its own
@@ -355,6 +356,90 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
     })
 }
 
+/// Both nodes in this process, over loopback zenoh, with the `rcss` profile: team messages
+/// are heard one cycle after they were said, only within 50 m (positions from the
+/// envelope and the receiver's context), and only the say codec's kinds during play.
+fn rcss_shaping_over_zenoh() -> Result<(), String> {
+    let rt = runtime();
+    rt.block_on(async {
+        let team = "delta";
+        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let rcss = || BusOptions::new(ShapingConfig::profile(ProfileName::Rcss).with_seed(3));
+        let t = || TeamName::new(team).expect("team");
+        let mut a = TeamBus::open(
+            &BusConfig::peer_listening(&ep),
+            t(),
+            Sender::Player(unum(9)),
+            key(TEAM_KEY),
+            rcss(),
+        )
+        .await
+        .map_err(|e| e.to_string())?;
+        let mut b = TeamBus::open(
+            &BusConfig::peer_connecting(&ep),
+            t(),
+            Sender::Player(unum(10)),
+            key(TEAM_KEY),
+            rcss(),
+        )
+        .await
+        .map_err(|e| e.to_string())?;
+        ensure(
+            a.wait_for_subscribers(Duration::from_secs(10))
+                .await
+                .map_err(|e| e.to_string())?,
+            "b's subscriber never matched",
+        )?;
+        let ctx = |cycle, x| SendContext {
+            cycle,
+            play_mode: PlayMode::PlayOn,
+            position: Some((x, 0.0)),
+        };
+        let ball = |cycle| TeamMessage::Ball {
+            pos: (1.0, 2.0),
+            vel: (0.5, 0.0),
+            cycle,
+        };
+        b.set_context(ctx(100, 30.0));
+        // Said at cycle 100 from 20 m away: heard at 101, not at 100.
+        Transport::publish(&mut a, &ball(100), &ctx(100, 10.0)).map_err(|e| e.to_string())?;
+        // Said at cycle 101 from 60 m away: out of range.
+        Transport::publish(&mut a, &ball(101), &ctx(101, -30.0)).map_err(|e| e.to_string())?;
+        // An agreement during play_on is held back by the sender.
+        let held = a
+            .publish(MessageKind::Agreement, &agreement())
+            .map_err(|e| e.to_string())?;
+        ensure(
+            held == bus::Outcome::Dropped(bus::DropReason::KindNotAllowed),
+            format!("agreement in play: {held:?}"),
+        )?;
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while b.counters().received < 2 && Instant::now() < deadline {
+            b.wait_incoming(Duration::from_millis(50)).await;
+        }
+        let early = Transport::receive(&mut b, 100);
+        let heard = Transport::receive(&mut b, 101);
+        ensure(early.is_empty(), format!("heard early: {early:?}"))?;
+        ensure(heard.len() == 1, format!("heard {heard:?}"))?;
+        ensure(
+            heard[0].message == ball(100),
+            format!("heard {:?}", heard[0]),
+        )?;
+        ensure(heard[0].from == Sender::Player(unum(9)), "wrong sender")?;
+        let c = b.counters();
+        ensure(
+            c.receive_dropped.range == 1 && c.delivered == 1,
+            format!("{c:?}"),
+        )?;
+        ensure(
+            a.counters().send_dropped.kind_not_allowed == 1,
+            "sender count",
+        )?;
+        a.close().await.map_err(|e| e.to_string())?;
+        b.close().await.map_err(|e| e.to_string())
+    })
+}
+
 // ---------------------------------------------------------------------------------------
 // Child roles. Each prints result lines on stdout and exits 0 on success.
 
@@ -520,7 +605,8 @@ fn main() {
     if let Ok(role) = std::env::var(ROLE) {
         std::process::exit(child(&role));
     }
-    let tests: [(&str, TestFn); 3] = [
+    let tests: [(&str, TestFn); 4] = [
+        ("rcss_shaping_over_zenoh", rcss_shaping_over_zenoh),
         ("agreement_crosses_processes", agreement_crosses_processes),
         (
             "late_joiner_fetches_the_agreement",
