@@ -46,19 +46,10 @@ pub enum ParamsError {
 
 /// The parameters of one simulation: rcssserver's two parameter sets and what rcssserver
 /// derives from them (`ServerParam::halfTime()` in cycles, `kickableArea()`, ...).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Params {
     pub server: ServerParams,
     pub player: PlayerParams,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            server: ServerParams::default(),
-            player: PlayerParams::default(),
-        }
-    }
 }
 
 impl Params {
@@ -128,7 +119,7 @@ impl Params {
     /// Whether the referees run: rcssserver deletes them in coach mode unless
     /// `coach_w_referee` (Stadium::init).
     pub fn referee_enabled(&self) -> bool {
-        !(self.server.coach && !self.server.coach_w_referee)
+        !self.server.coach || self.server.coach_w_referee
     }
 
     /// `ServerParam::useIllegalDefense()`: the illegal-defense referee runs only when
@@ -182,14 +173,18 @@ mod tests {
 
     #[test]
     fn refuses_non_finite_values() {
-        let mut server = ServerParams::default();
-        server.ball_decay = f64::NAN;
+        let server = ServerParams {
+            ball_decay: f64::NAN,
+            ..ServerParams::default()
+        };
         assert!(matches!(
             Params::new(server, PlayerParams::default()),
             Err(ParamsError::NotFinite(_))
         ));
-        let mut server = ServerParams::default();
-        server.simulator_step = 0;
+        let server = ServerParams {
+            simulator_step: 0,
+            ..ServerParams::default()
+        };
         assert!(Params::new(server, PlayerParams::default()).is_err());
     }
 }

@@ -125,8 +125,8 @@ pub fn is_penalty_shoot_out(pm: PlayMode, side: Option<Side>) -> bool {
 
 /// `Referee::truncateToPitch`.
 pub fn truncate_to_pitch(mut p: Vec2) -> Vec2 {
-    p.x = p.x.min(PITCH_LENGTH * 0.5).max(-PITCH_LENGTH * 0.5);
-    p.y = p.y.min(PITCH_WIDTH * 0.5).max(-PITCH_WIDTH * 0.5);
+    p.x = p.x.clamp(-PITCH_LENGTH * 0.5, PITCH_LENGTH * 0.5);
+    p.y = p.y.clamp(-PITCH_WIDTH * 0.5, PITCH_WIDTH * 0.5);
     p
 }
 
@@ -1054,23 +1054,23 @@ impl World {
                 self.referee.fk_kick_taken = false;
                 return;
             }
-            if self.referee.fk_kick_taken {
-                if let Some(taker) = self.referee.fk_kick_taker {
-                    let ball = self.ball.obj.pos;
-                    let tside = self.players[taker.index()].side;
-                    if kicker != taker {
-                        if proper {
-                            self.award_goal_kick(tside, ball);
-                        }
-                    } else if self.referee.fk_kick_taker_dashes
-                        != self.players[taker.index()].counters.dash
-                    {
-                        if free_kick_faults {
-                            self.add_player_state(taker, state::FREE_KICK_FAULT);
-                            self.call_free_kick_fault(kside, ball);
-                        } else if proper {
-                            self.award_goal_kick(tside, ball);
-                        }
+            if self.referee.fk_kick_taken
+                && let Some(taker) = self.referee.fk_kick_taker
+            {
+                let ball = self.ball.obj.pos;
+                let tside = self.players[taker.index()].side;
+                if kicker != taker {
+                    if proper {
+                        self.award_goal_kick(tside, ball);
+                    }
+                } else if self.referee.fk_kick_taker_dashes
+                    != self.players[taker.index()].counters.dash
+                {
+                    if free_kick_faults {
+                        self.add_player_state(taker, state::FREE_KICK_FAULT);
+                        self.call_free_kick_fault(kside, ball);
+                    } else if proper {
+                        self.award_goal_kick(tside, ball);
                     }
                 }
             }
@@ -1982,9 +1982,8 @@ impl World {
         let cside = self.players[catcher.index()].side;
         let bs = self.params.server.ball_size;
         if matches!(pm, PenaltyTakenL | PenaltyTakenR) {
-            if cside == taker {
-                self.penalty_foul(taker.opposite());
-            } else if !in_penalty_area(self.referee.pen_side, self.ball.obj.pos, bs) {
+            // by the taker's own goalie, or outside the penalty area: a foul
+            if cside == taker || !in_penalty_area(self.referee.pen_side, self.ball.obj.pos, bs) {
                 self.penalty_foul(taker.opposite());
             } else {
                 self.penalty_miss(taker);
@@ -2023,12 +2022,12 @@ impl World {
                 Side::Right => &self.referee.right_pen_taken,
             };
             let last_side = self.team_of(self.referee.pen_last_taker);
-            if matches!(pm, PenaltyReadyL | PenaltyReadyR)
+            // a taker who already took a kick, or another kicker of the taking team
+            if (matches!(pm, PenaltyReadyL | PenaltyReadyR)
                 && kside == taker
-                && taken.contains(&kunum)
+                && taken.contains(&kunum))
+                || (last_side == Some(taker) && self.referee.pen_last_taker != Some(kicker))
             {
-                self.penalty_foul(taker);
-            } else if last_side == Some(taker) && self.referee.pen_last_taker != Some(kicker) {
                 self.penalty_foul(taker);
             } else if kside != taker && !kgoalie {
                 self.penalty_foul(taker.opposite());
@@ -2234,16 +2233,17 @@ impl World {
                 }
             } else if gpos.x.abs() < PITCH_LENGTH / 2.0 - 1.5
                 || gpos.y.abs() < PENALTY_AREA_WIDTH / 2.0 - 1.5
+                || outside > 1
+            {
+                // the goalie not outside the field, or more than the taker outside the
+                // circle
+                check = false;
+            } else if matches!(pm, PenaltySetupL | PenaltySetupR)
+                && outside == 1
+                && let Some(o) = outside_player
+                && self.players[o].obj.pos.dist(ball) > 2.0
             {
                 check = false;
-            } else if outside > 1 {
-                check = false;
-            } else if matches!(pm, PenaltySetupL | PenaltySetupR) && outside == 1 {
-                if let Some(o) = outside_player {
-                    if self.players[o].obj.pos.dist(ball) > 2.0 {
-                        check = false;
-                    }
-                }
             }
         } else {
             if !matches!(pm, PenaltyTakenL | PenaltyTakenR)
@@ -2256,18 +2256,17 @@ impl World {
                 check = false;
             }
         }
-        if check {
-            if let Some(o) = outside_player {
-                let unum = self.players[o].unum;
-                if (side == Side::Left
-                    && pm == PenaltySetupL
-                    && self.referee.left_pen_taken.contains(&unum))
-                    || (side == Side::Right
-                        && pm == PenaltySetupR
-                        && self.referee.right_pen_taken.contains(&unum))
-                {
-                    check = false;
-                }
+        if check && let Some(o) = outside_player {
+            // in the setup, a player who already took a kick
+            let unum = self.players[o].unum;
+            if (side == Side::Left
+                && pm == PenaltySetupL
+                && self.referee.left_pen_taken.contains(&unum))
+                || (side == Side::Right
+                    && pm == PenaltySetupR
+                    && self.referee.right_pen_taken.contains(&unum))
+            {
+                check = false;
             }
         }
         check

@@ -30,7 +30,8 @@ pub fn unit<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 pub fn drand<R: Rng + ?Sized>(rng: &mut R, low: f64, high: f64) -> f64 {
     let (low, high) = if low > high { (high, low) } else { (low, high) };
     // A NaN range (from a NaN parameter) also ends here, without a draw.
-    if !(high - low >= 1.0e-10) {
+    let width = high - low;
+    if width.is_nan() || width < 1.0e-10 {
         return (low + high) * 0.5;
     }
     low + unit(rng) * (high - low)

@@ -101,11 +101,9 @@ fn intersect(begin: Vec2, end: Vec2, circle: CArea) -> Option<Vec2> {
     if !fb && !sb {
         return None;
     }
-    let (inter, other) = if !fb {
-        (second, first)
-    } else if !sb {
-        (first, second)
-    } else if (begin - first).r() < (begin - second).r() {
+    // the intersection between the end points; of two, the nearer to `begin`
+    let first_wins = fb && (!sb || (begin - first).r() < (begin - second).r());
+    let (inter, other) = if first_wins {
         (first, second)
     } else {
         (second, first)

@@ -222,7 +222,7 @@ struct Sample<'a> {
 impl Sample<'_> {
     fn value(&mut self, what: &str, ours: f64, theirs: f64, tol: f64) -> f64 {
         let err = (ours - theirs).abs();
-        if !(err <= tol) {
+        if err.is_nan() || err > tol {
             self.bad = true;
             self.report.add_worst(Mismatch {
                 file: self.file.to_string(),
@@ -374,24 +374,23 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
         }
         match l.direction {
             Direction::ToServer if team.is_none() => {
-                if let Ok(d) = PlayerCommand::decode_all(&l.payload) {
-                    if let Some(PlayerCommand::Init {
+                if let Ok(d) = PlayerCommand::decode_all(&l.payload)
+                    && let Some(PlayerCommand::Init {
                         team: t,
                         version: v,
                         goalie: g,
                     }) = d.message.first()
-                    {
-                        team = Some(t.to_string());
-                        version = v.unwrap_or(3.0);
-                        goalie = *g;
-                    }
+                {
+                    team = Some(t.to_string());
+                    version = v.unwrap_or(3.0);
+                    goalie = *g;
                 }
             }
             Direction::FromServer if unum.is_none() => {
-                if let Ok(d) = ServerMessage::decode(&l.payload) {
-                    if let ServerMessage::InitPlayer { unum: u, .. } = d.message {
-                        unum = Some(u);
-                    }
+                if let Ok(d) = ServerMessage::decode(&l.payload)
+                    && let ServerMessage::InitPlayer { unum: u, .. } = d.message
+                {
+                    unum = Some(u);
                 }
             }
             _ => {}
@@ -451,17 +450,17 @@ fn first_params(file: &ClientFile, path: &Path) -> Result<Params, TraceError> {
             continue;
         }
         if l.payload.starts_with(b"(server_param ") && server.is_none() {
-            if let Ok(d) = ServerMessage::decode(&l.payload) {
-                if let ServerMessage::ServerParam(p) = d.message {
-                    server = Some(*p);
-                }
+            if let Ok(d) = ServerMessage::decode(&l.payload)
+                && let ServerMessage::ServerParam(p) = d.message
+            {
+                server = Some(*p);
             }
-        } else if l.payload.starts_with(b"(player_param ") && player.is_none() {
-            if let Ok(d) = ServerMessage::decode(&l.payload) {
-                if let ServerMessage::PlayerParam(p) = d.message {
-                    player = Some(*p);
-                }
-            }
+        } else if l.payload.starts_with(b"(player_param ")
+            && player.is_none()
+            && let Ok(d) = ServerMessage::decode(&l.payload)
+            && let ServerMessage::PlayerParam(p) = d.message
+        {
+            player = Some(*p);
         }
         if server.is_some() && player.is_some() {
             break;
@@ -505,10 +504,10 @@ fn companions(main: &Path) -> (Vec<PathBuf>, Option<PathBuf>) {
             if let Some(mid) = n
                 .strip_prefix(&format!("{stem}."))
                 .and_then(|r| r.strip_suffix(".txt"))
+                && mid != "rcg"
+                && !mid.is_empty()
             {
-                if mid != "rcg" && !mid.is_empty() {
-                    comp.push(dir.join(&n));
-                }
+                comp.push(dir.join(&n));
             }
         }
     }
@@ -518,14 +517,13 @@ fn companions(main: &Path) -> (Vec<PathBuf>, Option<PathBuf>) {
 
 /// If `path` is a companion (`STEM.X.txt` with a `STEM.txt` next to it), the main trace.
 pub fn main_trace_of(path: &Path) -> PathBuf {
-    if let (Some(dir), Some(name)) = (path.parent(), path.file_name().and_then(|n| n.to_str())) {
-        if let Some(base) = name.strip_suffix(".txt") {
-            if let Some((stem, _)) = base.split_once('.') {
-                let main = dir.join(format!("{stem}.txt"));
-                if main.exists() {
-                    return main;
-                }
-            }
+    if let (Some(dir), Some(name)) = (path.parent(), path.file_name().and_then(|n| n.to_str()))
+        && let Some(base) = name.strip_suffix(".txt")
+        && let Some((stem, _)) = base.split_once('.')
+    {
+        let main = dir.join(format!("{stem}.txt"));
+        if main.exists() {
+            return main;
         }
     }
     path.to_path_buf()
@@ -668,28 +666,23 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
                 if l.port == 6000 {
                     if is_player_sense_body(l) {
                         compare_sense_body(&world, ids[0], l, &main.name, &mut report);
-                    } else if l.payload.starts_with(b"(hear ") {
-                        if let Ok(d) = ServerMessage::decode(&l.payload) {
-                            if let ServerMessage::Hear {
-                                time,
-                                heard: Heard::Referee(msg),
-                            } = d.message
-                            {
-                                expected.push((time, referee_text(&msg)));
-                            }
-                        }
+                    } else if l.payload.starts_with(b"(hear ")
+                        && let Ok(d) = ServerMessage::decode(&l.payload)
+                        && let ServerMessage::Hear {
+                            time,
+                            heard: Heard::Referee(msg),
+                        } = d.message
+                    {
+                        expected.push((time, referee_text(&msg)));
                     }
-                } else if l.port == 6001 {
-                    if let Ok(d) = ServerMessage::decode(&l.payload) {
-                        match d.message {
-                            ServerMessage::SeeGlobal(g) => {
-                                compare_global(&world, &g, l.line, &main.name, &mut report)
-                            }
-                            ServerMessage::Ok(OkReply::Look(g)) => {
-                                compare_global(&world, &g, l.line, &main.name, &mut report)
-                            }
-                            _ => {}
+                } else if l.port == 6001
+                    && let Ok(d) = ServerMessage::decode(&l.payload)
+                {
+                    match d.message {
+                        ServerMessage::SeeGlobal(g) | ServerMessage::Ok(OkReply::Look(g)) => {
+                            compare_global(&world, &g, l.line, &main.name, &mut report)
                         }
+                        _ => {}
                     }
                 }
             } else {

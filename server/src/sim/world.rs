@@ -305,6 +305,15 @@ impl World {
     pub fn player(&self, id: PlayerId) -> Option<&Player> {
         self.players.get(id.index())
     }
+    /// Direct access to a player's state (tests, tools). The core's rules are not
+    /// re-checked for what is written here.
+    pub fn player_mut(&mut self, id: PlayerId) -> Option<&mut Player> {
+        self.players.get_mut(id.index())
+    }
+    /// Direct access to the ball's state (tests, tools).
+    pub fn ball_mut(&mut self) -> &mut Ball {
+        &mut self.ball
+    }
     /// The slot of a side's player (rcssserver `Stadium::getPlayer`).
     pub fn find_player(&self, side: Side, unum: u8) -> Option<PlayerId> {
         if !(1..=MAX_PLAYER as u8).contains(&unum) {
@@ -792,7 +801,7 @@ impl World {
                 p.capacity = cap;
             }
         }
-        self.weather.wind_vector = self.weather.wind_vector * -1.0;
+        self.weather.wind_vector *= -1.0;
     }
 
     /// `Stadium::score`.
