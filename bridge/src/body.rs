@@ -128,17 +128,98 @@ fn counted(lx: &mut Lexer<'_>, key: &'static str) -> Result<u32> {
     Ok(v)
 }
 
+/// The same, for the literal `(key ` as rcssserver writes it, with the generic path as
+/// the fallback.
+#[inline(always)]
+fn counted_lit(lx: &mut Lexer<'_>, lit: &'static [u8], key: &'static str) -> Result<u32> {
+    if !lx.eat(lit) {
+        return counted(lx, key);
+    }
+    let v = lx.int_as::<u32>(key)?;
+    lx.close()?;
+    Ok(v)
+}
+
+/// The fields in the order rcssserver writes them: checking the expected one first
+/// makes the key lookup one comparison per field instead of a chain.
+const FIELD_ORDER: [&[u8]; 19] = [
+    b"view_mode",
+    b"stamina",
+    b"speed",
+    b"head_angle",
+    b"kick",
+    b"dash",
+    b"turn",
+    b"say",
+    b"turn_neck",
+    b"catch",
+    b"move",
+    b"change_view",
+    b"change_focus",
+    b"arm",
+    b"focus",
+    b"tackle",
+    b"collision",
+    b"foul",
+    b"focus_point",
+];
+
+/// `FIELD_ORDER` as the literal bytes that open each field.
+const FIELD_LITS: [&[u8]; 19] = [
+    b"(view_mode ",
+    b"(stamina ",
+    b"(speed ",
+    b"(head_angle ",
+    b"(kick ",
+    b"(dash ",
+    b"(turn ",
+    b"(say ",
+    b"(turn_neck ",
+    b"(catch ",
+    b"(move ",
+    b"(change_view ",
+    b"(change_focus ",
+    b"(arm ",
+    b"(focus ",
+    b"(tackle ",
+    b"(collision ",
+    b"(foul ",
+    b"(focus_point ",
+];
+
+#[inline]
+fn field_index(key: &[u8], expect: usize) -> Option<usize> {
+    if FIELD_ORDER.get(expect) == Some(&key) {
+        return Some(expect);
+    }
+    FIELD_ORDER.iter().position(|k| *k == key)
+}
+
 impl SenseBody {
     pub(crate) fn parse_body(lx: &mut Lexer<'_>, warnings: &mut Vec<Warning>) -> Result<SenseBody> {
         let mut sb = SenseBody {
             time: lx.int_as::<u32>("time")?,
             ..SenseBody::default()
         };
-        while lx.try_open() {
-            let start = lx.pos;
-            let key = lx.atom()?;
-            match key {
-                b"view_mode" => {
+        let mut expect = 0usize;
+        loop {
+            // Fast path: the next field is the one rcssserver writes next.
+            let start;
+            let idx = if expect < FIELD_LITS.len() && lx.eat(FIELD_LITS[expect]) {
+                start = lx.pos - FIELD_LITS[expect].len() + 1;
+                Some(expect)
+            } else if lx.try_open() {
+                start = lx.pos;
+                let key = lx.atom()?;
+                field_index(key, expect)
+            } else {
+                break;
+            };
+            if let Some(i) = idx {
+                expect = i + 1;
+            }
+            match idx {
+                Some(0) => {
                     let q = lx.atom()?;
                     sb.view_quality = ViewQuality::parse(q)
                         .ok_or_else(|| lx.err_at(start, ErrorKind::BadValue("view quality")))?;
@@ -146,27 +227,27 @@ impl SenseBody {
                     sb.view_width = ViewWidth::parse(w)
                         .ok_or_else(|| lx.err_at(start, ErrorKind::BadValue("view width")))?;
                 }
-                b"stamina" => {
+                Some(1) => {
                     sb.stamina = lx.f64("stamina")?;
                     sb.effort = lx.f64("effort")?;
                     if lx.peek_number() {
                         sb.capacity = lx.f64("capacity")?;
                     }
                 }
-                b"speed" => sb.speed = (lx.f64("speed")?, lx.f64("speed direction")?),
-                b"head_angle" => sb.head_angle = lx.f64("head_angle")?,
-                b"kick" => sb.kick = lx.int_as("kick count")?,
-                b"dash" => sb.dash = lx.int_as("dash count")?,
-                b"turn" => sb.turn = lx.int_as("turn count")?,
-                b"say" => sb.say = lx.int_as("say count")?,
-                b"turn_neck" => sb.turn_neck = lx.int_as("turn_neck count")?,
-                b"catch" => sb.catch = lx.int_as("catch count")?,
-                b"move" => sb.r#move = lx.int_as("move count")?,
-                b"change_view" => sb.change_view = lx.int_as("change_view count")?,
-                b"change_focus" => sb.change_focus = Some(lx.int_as("change_focus count")?),
-                b"arm" => {
-                    sb.arm.movable = counted(lx, "movable")?;
-                    sb.arm.expires = counted(lx, "expires")?;
+                Some(2) => sb.speed = (lx.f64("speed")?, lx.f64("speed direction")?),
+                Some(3) => sb.head_angle = lx.f64("head_angle")?,
+                Some(4) => sb.kick = lx.int_as("kick count")?,
+                Some(5) => sb.dash = lx.int_as("dash count")?,
+                Some(6) => sb.turn = lx.int_as("turn count")?,
+                Some(7) => sb.say = lx.int_as("say count")?,
+                Some(8) => sb.turn_neck = lx.int_as("turn_neck count")?,
+                Some(9) => sb.catch = lx.int_as("catch count")?,
+                Some(10) => sb.r#move = lx.int_as("move count")?,
+                Some(11) => sb.change_view = lx.int_as("change_view count")?,
+                Some(12) => sb.change_focus = Some(lx.int_as("change_focus count")?),
+                Some(13) => {
+                    sb.arm.movable = counted_lit(lx, b"(movable ", "movable")?;
+                    sb.arm.expires = counted_lit(lx, b"(expires ", "expires")?;
                     lx.open()?;
                     lx.keyword("target")?;
                     sb.arm.target = (
@@ -174,9 +255,9 @@ impl SenseBody {
                         lx.f64("arm target direction")?,
                     );
                     lx.close()?;
-                    sb.arm.count = counted(lx, "count")?;
+                    sb.arm.count = counted_lit(lx, b"(count ", "count")?;
                 }
-                b"focus" => {
+                Some(14) => {
                     lx.open()?;
                     lx.keyword("target")?;
                     let s = lx.atom()?;
@@ -188,13 +269,13 @@ impl SenseBody {
                         Some((side, lx.int_as::<u8>("focus unum")?))
                     };
                     lx.close()?;
-                    sb.focus.count = counted(lx, "count")?;
+                    sb.focus.count = counted_lit(lx, b"(count ", "count")?;
                 }
-                b"tackle" => {
-                    sb.tackle.expires = counted(lx, "expires")?;
-                    sb.tackle.count = counted(lx, "count")?;
+                Some(15) => {
+                    sb.tackle.expires = counted_lit(lx, b"(expires ", "expires")?;
+                    sb.tackle.count = counted_lit(lx, b"(count ", "count")?;
                 }
-                b"collision" => {
+                Some(16) => {
                     sb.collision = Collision::default();
                     if lx.peek() != Some(b'(') {
                         lx.keyword("none")?;
@@ -210,8 +291,8 @@ impl SenseBody {
                         lx.close()?;
                     }
                 }
-                b"foul" => {
-                    sb.foul.charged = counted(lx, "charged")?;
+                Some(17) => {
+                    sb.foul.charged = counted_lit(lx, b"(charged ", "charged")?;
                     lx.open()?;
                     lx.keyword("card")?;
                     let s = lx.pos;
@@ -223,10 +304,10 @@ impl SenseBody {
                     };
                     lx.close()?;
                 }
-                b"focus_point" => {
+                Some(18) => {
                     sb.focus_point = Some((lx.f64("focus distance")?, lx.f64("focus direction")?))
                 }
-                _ => {
+                Some(_) | None => {
                     // An unknown field from a newer server: keep it as a warning.
                     lx.pos = start;
                     let text = lx.rest_of_list()?;

@@ -126,7 +126,7 @@ fn decode_many<T>(
     let src = strip_nul(datagram);
     let mut lx = Lexer::new(src);
     if lx.at_end() {
-        return Err(lx.err(ErrorKind::Empty));
+        return Err(*lx.err(ErrorKind::Empty));
     }
     let mut out = Vec::with_capacity(1);
     while !lx.at_end() {
@@ -161,7 +161,7 @@ impl TrainerCommand {
                 let object = match lx.atom()? {
                     b"ball" => MoveObject::Ball,
                     b"player" => {
-                        let team = CompactString::from(latin1(lx.atom()?));
+                        let team = crate::error::latin1_compact(lx.atom()?);
                         let unum = lx
                             .int_as::<u8>("unum")
                             .map_err(|_| lx.err_at(s, ErrorKind::IllegalObject))?;
@@ -221,7 +221,7 @@ impl TrainerCommand {
                 TrainerCommand::Say(latin1(text))
             }
             b"change_player_type" => {
-                let team = CompactString::from(latin1(lx.atom()?));
+                let team = crate::error::latin1_compact(lx.atom()?);
                 let unum = lx.int_as::<u8>("unum")?;
                 let type_id = lx.int_as::<i32>("player type")?;
                 TrainerCommand::ChangePlayerType {
@@ -337,7 +337,7 @@ impl CoachCommand {
         let head = lx.atom()?;
         let cmd = match head {
             b"init" => {
-                let team = CompactString::from(latin1(lx.atom()?));
+                let team = crate::error::latin1_compact(lx.atom()?);
                 CoachCommand::Init {
                     team,
                     version: init_version(lx)?,

@@ -32,7 +32,7 @@ impl TeamSel {
             b"opp" => TeamSel::Opp,
             b"l" => TeamSel::Left,
             b"r" => TeamSel::Right,
-            other => TeamSel::Name(CompactString::from(latin1(other))),
+            other => TeamSel::Name(crate::error::latin1_compact(other)),
         }
     }
     fn write(&self, out: &mut Vec<u8>) {
@@ -178,7 +178,7 @@ impl PlayerCommand {
         let src = strip_nul(datagram);
         let mut lx = Lexer::new(src);
         if lx.at_end() {
-            return Err(lx.err(ErrorKind::Empty));
+            return Err(*lx.err(ErrorKind::Empty));
         }
         let mut out = Vec::with_capacity(2);
         while !lx.at_end() {
@@ -197,12 +197,12 @@ impl PlayerCommand {
         let mut lx = Lexer::new(src);
         let mut out = Vec::new();
         if lx.at_end() {
-            return (out, Some(lx.err(ErrorKind::Empty)));
+            return (out, Some(*lx.err(ErrorKind::Empty)));
         }
         while !lx.at_end() {
             match Self::parse(&mut lx) {
                 Ok(c) => out.push(c),
-                Err(e) => return (out, Some(e)),
+                Err(e) => return (out, Some(*e)),
             }
         }
         (out, None)
@@ -214,7 +214,7 @@ impl PlayerCommand {
         let head = lx.atom()?;
         let cmd = match head {
             b"init" => {
-                let team = CompactString::from(latin1(lx.atom()?));
+                let team = crate::error::latin1_compact(lx.atom()?);
                 let mut version = None;
                 let mut goalie = false;
                 while lx.try_open() {
@@ -223,7 +223,9 @@ impl PlayerCommand {
                         b"version" => version = Some(num(lx, "version")?),
                         b"goalie" => goalie = true,
                         _ => {
-                            return Err(lx.err_at(s, ErrorKind::Expected("(version V) or (goalie)")));
+                            return Err(
+                                lx.err_at(s, ErrorKind::Expected("(version V) or (goalie)"))
+                            );
                         }
                     }
                     lx.close()?;
@@ -235,7 +237,7 @@ impl PlayerCommand {
                 }
             }
             b"reconnect" => {
-                let team = CompactString::from(latin1(lx.atom()?));
+                let team = crate::error::latin1_compact(lx.atom()?);
                 let unum = lx.int_as::<u8>("unum")?;
                 PlayerCommand::Reconnect { team, unum }
             }
@@ -339,7 +341,7 @@ impl PlayerCommand {
             },
             b"attentionto" => {
                 if lx.peek() == Some(b'"') {
-                    let name = CompactString::from(latin1(lx.quoted()?));
+                    let name = crate::error::latin1_compact(lx.quoted()?);
                     PlayerCommand::AttentionTo(Some((TeamSel::Name(name), lx.int("unum")?)))
                 } else {
                     let a = lx.atom()?;

@@ -59,6 +59,12 @@ impl fmt::Display for DecodeError {
     }
 }
 
+impl From<Box<DecodeError>> for DecodeError {
+    fn from(b: Box<DecodeError>) -> Self {
+        *b
+    }
+}
+
 impl DecodeError {
     pub(crate) fn at(src: &[u8], offset: usize, kind: ErrorKind) -> Self {
         let start = offset.min(src.len()).saturating_sub(8);
@@ -78,6 +84,15 @@ pub fn latin1(bytes: &[u8]) -> String {
         String::from_utf8_lossy(bytes).into_owned()
     } else {
         bytes.iter().map(|&b| b as char).collect()
+    }
+}
+
+/// Latin-1 bytes to a [`compact_str::CompactString`]: names of up to 24 bytes stay
+/// inline, so decoding a see's team names allocates nothing.
+pub fn latin1_compact(bytes: &[u8]) -> compact_str::CompactString {
+    match std::str::from_utf8(bytes) {
+        Ok(s) if bytes.is_ascii() => compact_str::CompactString::from(s),
+        _ => bytes.iter().map(|&b| b as char).collect(),
     }
 }
 

@@ -6,8 +6,6 @@
 //! rcssserver's frame: x to the right goal, y downward on the monitor; the left team's
 //! own goal is at x = -52.5. The order is the one rcssserver's see messages use.
 
-use std::sync::OnceLock;
-
 macro_rules! landmarks {
     ($( $var:ident => $name:literal, ($x:expr, $y:expr); )*) => {
         /// A flag or goal a player can see.
@@ -20,7 +18,7 @@ macro_rules! landmarks {
             pub const ALL: &'static [Landmark] = &[ $( Landmark::$var ),* ];
 
             /// The name inside the parentheses, e.g. `f t r 10`.
-            pub fn name(self) -> &'static str {
+            pub const fn name(self) -> &'static str {
                 match self { $( Landmark::$var => $name ),* }
             }
 
@@ -34,39 +32,56 @@ macro_rules! landmarks {
 
 include!("landmarks_table.rs");
 
-/// Pack up to 8 name bytes into an integer key.
-#[inline]
-fn pack(name: &[u8]) -> Option<u64> {
-    if name.len() > 8 {
-        return None;
-    }
+/// Pack up to 8 name bytes into an integer key (little endian, zero padded).
+const fn pack(name: &[u8]) -> u64 {
     let mut k = 0u64;
-    for (i, &b) in name.iter().enumerate() {
-        k |= u64::from(b) << (8 * i);
+    let mut i = 0;
+    while i < name.len() && i < 8 {
+        k |= (name[i] as u64) << (8 * i);
+        i += 1;
     }
-    Some(k)
+    k
 }
 
-fn table() -> &'static Vec<(u64, Landmark)> {
-    static TABLE: OnceLock<Vec<(u64, Landmark)>> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let mut t: Vec<(u64, Landmark)> = Landmark::ALL
-            .iter()
-            .filter_map(|&l| pack(l.name().as_bytes()).map(|k| (k, l)))
-            .collect();
-        t.sort_unstable_by_key(|e| e.0);
-        t
-    })
-}
+/// Every landmark's packed name, sorted, for a binary search. Built at compile time.
+static TABLE: [(u64, Landmark); 55] = {
+    let mut t = [(0u64, Landmark::FC); 55];
+    let mut i = 0;
+    while i < 55 {
+        let l = Landmark::ALL[i];
+        t[i] = (pack(l.name().as_bytes()), l);
+        i += 1;
+    }
+    // Insertion sort (const context).
+    let mut j = 1;
+    while j < 55 {
+        let mut k = j;
+        while k > 0 && t[k - 1].0 > t[k].0 {
+            let tmp = t[k - 1];
+            t[k - 1] = t[k];
+            t[k] = tmp;
+            k -= 1;
+        }
+        j += 1;
+    }
+    t
+};
 
 impl Landmark {
     /// Look a landmark up by the bytes between its parentheses (single spaces, as
     /// rcssserver writes them).
     #[inline]
     pub fn from_name(name: &[u8]) -> Option<Landmark> {
-        let k = pack(name)?;
-        let t = table();
-        t.binary_search_by_key(&k, |e| e.0).ok().map(|i| t[i].1)
+        if name.len() > 8 || name.is_empty() {
+            return None;
+        }
+        let mut buf = [0u8; 8];
+        buf[..name.len()].copy_from_slice(name);
+        let k = u64::from_le_bytes(buf);
+        TABLE
+            .binary_search_by_key(&k, |e| e.0)
+            .ok()
+            .map(|i| TABLE[i].1)
     }
 
     pub fn is_goal(self) -> bool {

@@ -8,7 +8,9 @@
 use crate::error::{DecodeError, ErrorKind};
 use crate::num;
 
-pub(crate) type Result<T> = std::result::Result<T, DecodeError>;
+/// Errors are boxed inside the decoders so that every `Result` of the small hot
+/// functions fits in registers; the public API unboxes them.
+pub(crate) type Result<T> = std::result::Result<T, Box<DecodeError>>;
 
 #[derive(Clone)]
 pub(crate) struct Lexer<'a> {
@@ -16,14 +18,31 @@ pub(crate) struct Lexer<'a> {
     pub(crate) pos: usize,
 }
 
-#[inline]
+const WS: u8 = 1;
+const DELIM: u8 = 2;
+
+/// Byte classes, so that scanning costs one table load per byte.
+static CLASS: [u8; 256] = {
+    let mut t = [0u8; 256];
+    t[b' ' as usize] = WS | DELIM;
+    t[b'\t' as usize] = WS | DELIM;
+    t[b'\n' as usize] = WS | DELIM;
+    t[b'\r' as usize] = WS | DELIM;
+    t[b'(' as usize] = DELIM;
+    t[b')' as usize] = DELIM;
+    t[b'"' as usize] = DELIM;
+    t[0] = DELIM;
+    t
+};
+
+#[inline(always)]
 fn is_ws(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\n' | b'\r')
+    CLASS[b as usize] & WS != 0
 }
 
-#[inline]
+#[inline(always)]
 fn is_delim(b: u8) -> bool {
-    is_ws(b) || b == b'(' || b == b')' || b == b'"' || b == 0
+    CLASS[b as usize] & DELIM != 0
 }
 
 impl<'a> Lexer<'a> {
@@ -31,15 +50,17 @@ impl<'a> Lexer<'a> {
         Lexer { src, pos: 0 }
     }
 
-    pub(crate) fn err(&self, kind: ErrorKind) -> DecodeError {
-        DecodeError::at(self.src, self.pos, kind)
+    #[cold]
+    pub(crate) fn err(&self, kind: ErrorKind) -> Box<DecodeError> {
+        Box::new(DecodeError::at(self.src, self.pos, kind))
     }
 
-    pub(crate) fn err_at(&self, pos: usize, kind: ErrorKind) -> DecodeError {
-        DecodeError::at(self.src, pos, kind)
+    #[cold]
+    pub(crate) fn err_at(&self, pos: usize, kind: ErrorKind) -> Box<DecodeError> {
+        Box::new(DecodeError::at(self.src, pos, kind))
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn skip_ws(&mut self) {
         while let Some(&b) = self.src.get(self.pos) {
             if is_ws(b) {
@@ -51,7 +72,7 @@ impl<'a> Lexer<'a> {
     }
 
     /// The next non-blank byte, without consuming it.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn peek(&mut self) -> Option<u8> {
         self.skip_ws();
         self.src.get(self.pos).copied()
@@ -65,7 +86,7 @@ impl<'a> Lexer<'a> {
             .all(|&b| b == 0 || is_ws(b))
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn open(&mut self) -> Result<()> {
         match self.peek() {
             Some(b'(') => {
@@ -77,7 +98,7 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn close(&mut self) -> Result<()> {
         match self.peek() {
             Some(b')') => {
@@ -89,7 +110,7 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn try_open(&mut self) -> bool {
         if self.peek() == Some(b'(') {
             self.pos += 1;
@@ -99,7 +120,7 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn try_close(&mut self) -> bool {
         if self.peek() == Some(b')') {
             self.pos += 1;
@@ -110,7 +131,7 @@ impl<'a> Lexer<'a> {
     }
 
     /// An atom: a run of bytes up to a blank, a parenthesis or a quote.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn atom(&mut self) -> Result<&'a [u8]> {
         self.skip_ws();
         let start = self.pos;
@@ -131,7 +152,7 @@ impl<'a> Lexer<'a> {
     }
 
     /// An atom, or `None` if the next byte can't start one (without consuming).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn try_atom(&mut self) -> Option<&'a [u8]> {
         match self.peek() {
             Some(b) if !is_delim(b) => self.atom().ok(),
@@ -139,8 +160,40 @@ impl<'a> Lexer<'a> {
         }
     }
 
+    /// Consume `lit` if the bytes after the blanks start with it (a literal the
+    /// server always writes the same way, like `(stamina `). Cheaper than tokenizing.
+    #[inline(always)]
+    pub(crate) fn eat(&mut self, lit: &[u8]) -> bool {
+        self.skip_ws();
+        let Some(rest) = self.src.get(self.pos..self.pos + lit.len()) else {
+            return false;
+        };
+        // A byte loop: the literals are short, so this beats a call to memcmp.
+        let mut i = 0;
+        while i < lit.len() {
+            if rest[i] != lit[i] {
+                return false;
+            }
+            i += 1;
+        }
+        self.pos += lit.len();
+        true
+    }
+
     /// An atom that must equal `word`.
     pub(crate) fn keyword(&mut self, word: &'static str) -> Result<()> {
+        self.skip_ws();
+        let w = word.as_bytes();
+        if self.src.len() >= self.pos + w.len()
+            && &self.src[self.pos..self.pos + w.len()] == w
+            && self
+                .src
+                .get(self.pos + w.len())
+                .is_none_or(|&b| is_delim(b))
+        {
+            self.pos += w.len();
+            return Ok(());
+        }
         let start = self.pos;
         let a = self.atom()?;
         if a == word.as_bytes() {
@@ -150,31 +203,101 @@ impl<'a> Lexer<'a> {
         }
     }
 
-    #[inline]
+    /// A number. The common short decimals (`-12.3`) are read in one pass straight
+    /// off the bytes; anything else (exponents, long mantissas) goes through
+    /// [`num::parse_f64`].
+    #[inline(always)]
     pub(crate) fn f64(&mut self, what: &'static str) -> Result<f64> {
         self.skip_ws();
         let start = self.pos;
+        let src = self.src;
+        let mut i = start;
+        let neg = src.get(i) == Some(&b'-');
+        if neg {
+            i += 1;
+        }
+        let mut m: u64 = 0;
+        let mut digits = 0usize;
+        let mut frac = 0usize;
+        let mut seen_point = false;
+        while let Some(&b) = src.get(i) {
+            match b {
+                b'0'..=b'9' => {
+                    m = m.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+                    digits += 1;
+                    frac += usize::from(seen_point);
+                }
+                b'.' if !seen_point => seen_point = true,
+                _ => break,
+            }
+            i += 1;
+        }
+        let ends_cleanly = src.get(i).is_none_or(|&b| is_delim(b));
+        if ends_cleanly && digits > 0 && digits <= 15 {
+            self.pos = i;
+            let v = m as f64 / num::POW10[frac];
+            return Ok(if neg { -v } else { v });
+        }
         let a = self.atom()?;
         num::parse_f64(a).ok_or_else(|| self.err_at(start, ErrorKind::BadValue(what)))
     }
 
-    #[inline]
+    #[inline(always)]
     pub(crate) fn int(&mut self, what: &'static str) -> Result<i64> {
         self.skip_ws();
         let start = self.pos;
+        // Fast path: plain digits followed by a delimiter.
+        let mut i = start;
+        let mut v: i64 = 0;
+        while let Some(&b) = self.src.get(i) {
+            if !b.is_ascii_digit() || i - start >= 18 {
+                break;
+            }
+            v = v * 10 + i64::from(b - b'0');
+            i += 1;
+        }
+        if i > start && self.src.get(i).is_none_or(|&b| is_delim(b)) {
+            self.pos = i;
+            return Ok(v);
+        }
         let a = self.atom()?;
         num::parse_i64(a).ok_or_else(|| self.err_at(start, ErrorKind::BadValue(what)))
     }
 
     /// An integer that must fit the target type.
+    #[inline(always)]
     pub(crate) fn int_as<T: TryFrom<i64>>(&mut self, what: &'static str) -> Result<T> {
+        // Fast path: a short run of plain digits right after one blank.
+        let src = self.src;
+        let mut i = self.pos;
+        if src.get(i) == Some(&b' ') {
+            i += 1;
+        }
+        let start_digits = i;
+        let mut v: i64 = 0;
+        while i < src.len() && src[i].is_ascii_digit() && i - start_digits < 9 {
+            v = v * 10 + i64::from(src[i] - b'0');
+            i += 1;
+        }
+        if i > start_digits
+            && src.get(i).is_none_or(|&b| is_delim(b))
+            && let Ok(t) = T::try_from(v)
+        {
+            self.pos = i;
+            return Ok(t);
+        }
+        self.int_as_slow(what)
+    }
+
+    #[inline(never)]
+    fn int_as_slow<T: TryFrom<i64>>(&mut self, what: &'static str) -> Result<T> {
         let start = self.pos;
         let v = self.int(what)?;
         T::try_from(v).map_err(|_| self.err_at(start, ErrorKind::OutOfRange(what)))
     }
 
     /// Is the next token a number? (Without consuming.)
-    #[inline]
+    #[inline(always)]
     pub(crate) fn peek_number(&mut self) -> bool {
         matches!(self.peek(), Some(b'0'..=b'9' | b'-' | b'+' | b'.'))
     }

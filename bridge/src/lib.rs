@@ -5,22 +5,22 @@
 //! every message can be both decoded and encoded.
 //!
 //! Module map:
-//! - [`lex`] (private): the zero-copy S-expression cursor every decoder is built on.
-//! - [`num`]: numbers as rcssserver reads (`strtod`) and writes (`%g`, 6 digits) them.
-//! - [`error`]: typed decode errors with byte offset and snippet; non-fatal warnings.
-//! - [`types`]: sides, play modes, referee messages, view modes.
-//! - [`field`]: landmarks (flags, goals, lines) and their positions.
-//! - [`params`]: `server_param`, `player_param`, `player_type` structs with rcssserver
+//! - `lex` (private), the zero-copy S-expression cursor every decoder is built on.
+//! - [`num`], numbers as rcssserver reads (`strtod`) and writes (`%g`, 6 digits) them.
+//! - [`error`], typed decode errors with byte offset and snippet; non-fatal warnings.
+//! - [`types`], sides, play modes, referee messages, view modes.
+//! - [`field`], landmarks (flags, goals, lines) and their positions.
+//! - [`params`], `server_param`, `player_param`, `player_type` structs with rcssserver
 //!   19's defaults, conf-file and `server::key=value` parsing.
-//! - [`see`]: `see`, `see_global` and `look` objects.
-//! - [`body`]: `sense_body`.
-//! - [`server_msg`]: everything the server sends ([`ServerMessage`]).
-//! - [`command`]: player commands ([`PlayerCommand`]).
-//! - [`coach`]: trainer and online-coach commands.
-//! - [`compress`]: per-datagram zlib.
-//! - [`check`]: transcript-against-codec checking (for `lockerroom decode` and tests).
-//! - [`transcript`]: the `<`/`>` transcript format of the fixtures.
-//! - [`connection`]: the tokio UDP client (handshake, reply port, synch mode, reconnect).
+//! - [`see`], `see`, `see_global` and `look` objects.
+//! - [`body`], `sense_body`.
+//! - [`server_msg`], everything the server sends ([`ServerMessage`]).
+//! - [`command`], player commands ([`PlayerCommand`]).
+//! - [`coach`], trainer and online-coach commands.
+//! - [`compress`], per-datagram zlib.
+//! - [`check`], transcript-against-codec checking (for `lockerroom decode` and tests).
+//! - [`transcript`], the `<`/`>` transcript format of the fixtures.
+//! - [`connection`], the tokio UDP client (handshake, reply port, synch mode, reconnect).
 
 pub mod body;
 pub mod check;

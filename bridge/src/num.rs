@@ -21,7 +21,7 @@ pub fn parse_f64(tok: &[u8]) -> Option<f64> {
 }
 
 /// Powers of ten that are exact in an f64.
-const POW10: [f64; 16] = [
+pub(crate) const POW10: [f64; 16] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
 ];
 

@@ -113,7 +113,7 @@ fn parse_name(lx: &mut Lexer<'_>) -> Result<ObjectName> {
             let mut unum = None;
             let mut goalie = false;
             if lx.peek() == Some(b'"') {
-                team = Some(CompactString::from(crate::error::latin1(lx.quoted()?)));
+                team = Some(crate::error::latin1_compact(lx.quoted()?));
                 if lx.peek_number() {
                     unum = Some(lx.int_as::<u8>("unum")?);
                     if lx.peek() != Some(b')') {
@@ -134,7 +134,179 @@ fn parse_name(lx: &mut Lexer<'_>) -> Result<ObjectName> {
     Ok(name)
 }
 
+/// The first `b` in a short slice (names are a few bytes; a plain loop beats memchr's
+/// setup cost there).
+#[inline(always)]
+fn find_byte(b: u8, hay: &[u8]) -> Option<usize> {
+    hay.iter().position(|&c| c == b)
+}
+
+/// A plain decimal number at `s[*i..]`, ending at a blank or `)`: the form rcssserver
+/// writes in quantized sees. `None` for anything else (the caller falls back).
+#[inline(always)]
+fn fast_number(s: &[u8], i: &mut usize) -> Option<f64> {
+    let rest = s.get(*i..)?;
+    let (neg, d) = match rest.first() {
+        Some(b'-') => (true, &rest[1..]),
+        _ => (false, rest),
+    };
+    let mut m: u64 = 0;
+    let mut k = 0;
+    while k < d.len() && d[k].is_ascii_digit() {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d[k] - b'0'));
+        k += 1;
+    }
+    let int_len = k;
+    let mut frac = 0;
+    if k < d.len() && d[k] == b'.' {
+        k += 1;
+        while k < d.len() && d[k].is_ascii_digit() {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(d[k] - b'0'));
+            k += 1;
+        }
+        frac = k - int_len - 1;
+    }
+    if !matches!(d.get(k), Some(b' ' | b')')) || int_len + frac == 0 || int_len + frac > 15 {
+        return None;
+    }
+    *i += k + usize::from(neg);
+    let v = m as f64 / crate::num::POW10[frac];
+    Some(if neg { -v } else { v })
+}
+
+/// The fast path for one seen object in exactly rcssserver's layout:
+/// ` ((NAME) N N ...[ t|k|f])`. Returns `None` (without consuming) for anything else,
+/// and the general parser takes over.
+#[inline]
+fn fast_object(lx: &mut Lexer<'_>) -> Option<SeenObject> {
+    let s = lx.src;
+    let mut i = lx.pos;
+    if s.get(i) == Some(&b' ') {
+        i += 1;
+    }
+    if s.get(i..i + 2)? != b"((" {
+        return None;
+    }
+    i += 2;
+    let close = i + find_byte(b')', s.get(i..)?)?;
+    let raw = &s[i..close];
+    let name = match *raw.first()? {
+        b'f' | b'g' => ObjectName::Landmark(Landmark::from_name(raw)?),
+        b'l' if raw.len() == 3 && raw[1] == b' ' => ObjectName::Line(Line::from_letter(raw[2])?),
+        b'b' if raw.len() == 1 => ObjectName::Ball,
+        b'p' => {
+            if raw.len() == 1 {
+                ObjectName::Player {
+                    team: None,
+                    unum: None,
+                    goalie: false,
+                }
+            } else {
+                // p "Team"[ N[ goalie]]
+                if raw.get(1..3)? != b" \"" {
+                    return None;
+                }
+                let q = 3 + find_byte(b'"', &raw[3..])?;
+                let team = Some(crate::error::latin1_compact(&raw[3..q]));
+                let rest = &raw[q + 1..];
+                if rest.is_empty() {
+                    ObjectName::Player {
+                        team,
+                        unum: None,
+                        goalie: false,
+                    }
+                } else {
+                    let rest = rest.strip_prefix(b" ")?;
+                    let (num, goalie) = match rest.strip_suffix(b" goalie") {
+                        Some(n) => (n, true),
+                        None => (rest, false),
+                    };
+                    let unum = u8::try_from(crate::num::parse_i64(num)?).ok()?;
+                    ObjectName::Player {
+                        team,
+                        unum: Some(unum),
+                        goalie,
+                    }
+                }
+            }
+        }
+        b'F' if raw.len() == 1 => ObjectName::CloseFlag,
+        b'G' if raw.len() == 1 => ObjectName::CloseGoal,
+        b'B' if raw.len() == 1 => ObjectName::CloseBall,
+        b'P' if raw.len() == 1 => ObjectName::ClosePlayer,
+        _ => return None,
+    };
+    i = close + 1;
+    let mut nums = [0f64; 7];
+    let mut n = 0;
+    while s.get(i) == Some(&b' ') && matches!(s.get(i + 1), Some(b'0'..=b'9' | b'-')) {
+        if n == nums.len() {
+            return None;
+        }
+        i += 1;
+        nums[n] = fast_number(s, &mut i)?;
+        n += 1;
+    }
+    let mut flags = ActionFlags::default();
+    while s.get(i) == Some(&b' ') {
+        match s.get(i + 1..i + 3)? {
+            [b't', b')' | b' '] => flags.tackle = true,
+            [b'k', b')' | b' '] => flags.kick = true,
+            [b'f', b')' | b' '] => flags.foul = true,
+            _ => return None,
+        }
+        i += 2;
+    }
+    if s.get(i) != Some(&b')') {
+        return None;
+    }
+    let obj = build_object(name, &nums[..n], flags)?;
+    lx.pos = i + 1;
+    Some(obj)
+}
+
+/// Assign the values of a seen object by their count (rcssserver's forms: dir; dist
+/// dir; dist dir pointdir (players); dist dir dchg dirchg; + body head (players); +
+/// pointdir).
+#[inline(always)]
+fn build_object(name: ObjectName, nums: &[f64], flags: ActionFlags) -> Option<SeenObject> {
+    let is_player = matches!(name, ObjectName::Player { .. });
+    let (dist, dir, change, body_head, point_dir) = match (nums.len(), is_player) {
+        (1, _) => (None, nums[0], None, None, None),
+        (2, _) => (Some(nums[0]), nums[1], None, None, None),
+        (3, true) => (Some(nums[0]), nums[1], None, None, Some(nums[2])),
+        (4, _) => (Some(nums[0]), nums[1], Some((nums[2], nums[3])), None, None),
+        (6, true) => (
+            Some(nums[0]),
+            nums[1],
+            Some((nums[2], nums[3])),
+            Some((nums[4], nums[5])),
+            None,
+        ),
+        (7, true) => (
+            Some(nums[0]),
+            nums[1],
+            Some((nums[2], nums[3])),
+            Some((nums[4], nums[5])),
+            Some(nums[6]),
+        ),
+        _ => return None,
+    };
+    Some(SeenObject {
+        name,
+        dist,
+        dir,
+        change,
+        body_head,
+        point_dir,
+        flags,
+    })
+}
+
 fn parse_object(lx: &mut Lexer<'_>, warnings: &mut Vec<Warning>) -> Result<SeenObject> {
+    if let Some(o) = fast_object(lx) {
+        return Ok(o);
+    }
     lx.open()?;
     lx.open()?;
     let name = parse_name(lx)?;
@@ -162,37 +334,8 @@ fn parse_object(lx: &mut Lexer<'_>, warnings: &mut Vec<Warning>) -> Result<SeenO
         }
     }
     lx.close()?;
-    let is_player = matches!(name, ObjectName::Player { .. });
-    let (dist, dir, change, body_head, point_dir) = match (n, is_player) {
-        (1, _) => (None, nums[0], None, None, None),
-        (2, _) => (Some(nums[0]), nums[1], None, None, None),
-        (3, true) => (Some(nums[0]), nums[1], None, None, Some(nums[2])),
-        (4, _) => (Some(nums[0]), nums[1], Some((nums[2], nums[3])), None, None),
-        (6, true) => (
-            Some(nums[0]),
-            nums[1],
-            Some((nums[2], nums[3])),
-            Some((nums[4], nums[5])),
-            None,
-        ),
-        (7, true) => (
-            Some(nums[0]),
-            nums[1],
-            Some((nums[2], nums[3])),
-            Some((nums[4], nums[5])),
-            Some(nums[6]),
-        ),
-        _ => return Err(lx.err(ErrorKind::BadValue("number of values in a seen object"))),
-    };
-    Ok(SeenObject {
-        name,
-        dist,
-        dir,
-        change,
-        body_head,
-        point_dir,
-        flags,
-    })
+    build_object(name, &nums[..n], flags)
+        .ok_or_else(|| lx.err(ErrorKind::BadValue("number of values in a seen object")))
 }
 
 impl See {
@@ -359,7 +502,7 @@ impl SeeGlobal {
                     }
                 }
                 b"p" => {
-                    let team = CompactString::from(crate::error::latin1(lx.quoted()?));
+                    let team = crate::error::latin1_compact(lx.quoted()?);
                     let unum = lx.int_as::<u8>("unum")?;
                     let goalie = if lx.peek() != Some(b')') {
                         lx.keyword("goalie")?;

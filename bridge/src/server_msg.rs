@@ -265,7 +265,7 @@ pub struct Decoded<T> {
 
 /// Strip the trailing NUL (and what follows it) of a datagram.
 pub(crate) fn strip_nul(src: &[u8]) -> &[u8] {
-    match src.iter().position(|&b| b == 0) {
+    match memchr::memchr(0, src) {
         Some(i) => &src[..i],
         None => src,
     }
@@ -342,11 +342,11 @@ impl ServerMessage {
         let mut lx = Lexer::new(src);
         let mut warnings = Vec::new();
         if lx.at_end() {
-            return Err(lx.err(ErrorKind::Empty));
+            return Err(*lx.err(ErrorKind::Empty));
         }
         let message = Self::parse(&mut lx, &mut warnings)?;
         if !lx.at_end() {
-            return Err(lx.err(ErrorKind::Trailing));
+            return Err(*lx.err(ErrorKind::Trailing));
         }
         Ok(Decoded { message, warnings })
     }
@@ -432,8 +432,8 @@ impl ServerMessage {
                 ServerMessage::ChangePlayerType { unum, type_id }
             }
             b"ok" => ServerMessage::Ok(Self::parse_ok(lx, warnings)?),
-            b"error" => ServerMessage::Error(Code(CompactString::from(latin1(lx.atom()?)))),
-            b"warning" => ServerMessage::Warning(Code(CompactString::from(latin1(lx.atom()?)))),
+            b"error" => ServerMessage::Error(Code(crate::error::latin1_compact(lx.atom()?))),
+            b"warning" => ServerMessage::Warning(Code(crate::error::latin1_compact(lx.atom()?))),
             b"score" => {
                 let time = lx.int_as::<u32>("time")?;
                 let ours = lx.int_as::<u32>("our score")?;
@@ -445,7 +445,7 @@ impl ServerMessage {
                 lx.keyword("ver")?;
                 lx.open()?;
                 lx.keyword("p")?;
-                let team = CompactString::from(latin1(lx.quoted()?));
+                let team = crate::error::latin1_compact(lx.quoted()?);
                 let unum = lx.int_as::<u8>("unum")?;
                 lx.close()?;
                 let min = lx.int_as::<u32>("clang min version")?;
@@ -495,7 +495,7 @@ impl ServerMessage {
             } else if lx.peek() == Some(b'(') {
                 lx.open()?;
                 lx.keyword("p")?;
-                let team = CompactString::from(latin1(lx.quoted()?));
+                let team = crate::error::latin1_compact(lx.quoted()?);
                 let unum = lx.int_as::<u8>("unum")?;
                 lx.close()?;
                 Heard::Player {
@@ -559,7 +559,7 @@ impl ServerMessage {
                 let time = lx.int_as::<u32>("time")?;
                 OkReply::CheckBall {
                     time,
-                    state: CompactString::from(latin1(lx.atom()?)),
+                    state: crate::error::latin1_compact(lx.atom()?),
                 }
             }
             b"ear" | b"eye" => {
@@ -585,7 +585,7 @@ impl ServerMessage {
                 while lx.try_open() {
                     lx.keyword("team")?;
                     let side = side_atom(lx)?;
-                    let name = CompactString::from(latin1(lx.atom()?));
+                    let name = crate::error::latin1_compact(lx.atom()?);
                     match side {
                         Side::Left => left = Some(name),
                         Side::Right => right = Some(name),
@@ -598,7 +598,7 @@ impl ServerMessage {
                 let team = if lx.peek_number() {
                     None
                 } else {
-                    Some(CompactString::from(latin1(lx.atom()?)))
+                    Some(crate::error::latin1_compact(lx.atom()?))
                 };
                 let unum = lx.int_as::<u8>("unum")?;
                 let type_id = lx.int_as::<i32>("player type")?;
