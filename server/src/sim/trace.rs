@@ -539,7 +539,20 @@ pub fn check_files(paths: &[PathBuf]) -> Result<Vec<Report>, TraceError> {
             mains.push(m);
         }
     }
-    mains.iter().map(|m| replay(m)).collect()
+    let mut reports = Vec::with_capacity(mains.len());
+    for m in &mains {
+        match replay(m) {
+            Ok(r) => reports.push(r),
+            // Not a transcript at all (a README, say): skipped, with a note.
+            Err(TraceError::Format { path, source }) if source.line == 1 => reports.push(Report {
+                name: path.display().to_string(),
+                notes: vec![format!("not a transcript ({source}); skipped")],
+                ..Report::default()
+            }),
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(reports)
 }
 
 fn referee_text(msg: &RefereeMsg) -> String {
