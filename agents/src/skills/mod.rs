@@ -1,0 +1,1 @@
+//! Skills (being written).

@@ -1,0 +1,1 @@
+//! Teamwork (being written).

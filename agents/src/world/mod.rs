@@ -1,0 +1,1 @@
+//! The world state (being written).
