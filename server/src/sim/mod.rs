@@ -58,7 +58,7 @@ pub enum Event {
     /// and coach, `(change_player_type UNUM)` to the others.
     PlayerTypeChanged { side: Side, unum: u8, type_id: i32 },
     /// A player was sent off (red card); rcssserver closes its connection.
-    PlayerDiscarded { id: PlayerId },
+    PlayerDiscarded { id: PlayerId, side: Side, unum: u8 },
     /// Auto mode: `game_over_wait` has passed after `time_over`; rcssserver exits.
     GameOver,
 }

@@ -847,7 +847,8 @@ impl World {
             } else {
                 p.state &= !state::DISCARD;
             }
-            self.events.push(Event::PlayerDiscarded { id });
+            let (side, unum) = (self.players[id.index()].side, self.players[id.index()].unum);
+            self.events.push(Event::PlayerDiscarded { id, side, unum });
         }
     }
 
