@@ -56,7 +56,12 @@ pub trait Engine: Send {
     fn reconnect_player(&mut self, team: &str, unum: u8) -> Result<(Side, u8), String>;
     fn disconnect_player(&mut self, side: Side, unum: u8);
     /// A player command; the reply rcssserver sends, if any.
-    fn player_command(&mut self, side: Side, unum: u8, cmd: &PlayerCommand) -> Option<ServerMessage>;
+    fn player_command(
+        &mut self,
+        side: Side,
+        unum: u8,
+        cmd: &PlayerCommand,
+    ) -> Option<ServerMessage>;
     fn trainer_command(&mut self, cmd: &TrainerCommand) -> Option<ServerMessage>;
     fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Option<ServerMessage>;
     /// One simulation cycle.

@@ -2,6 +2,7 @@
 //! real-time loops.
 //!
 //! Module map:
+//! - [`bench`]: the 22-player + 2-coach loopback benchmark.
 //! - [`engine`]: the [`engine::Engine`] trait, the calls made on the simulation core.
 //! - [`standin`]: a small world behind that trait, used until `server::sim::World`
 //!   is wired in.
@@ -9,6 +10,7 @@
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
 
+pub mod bench;
 pub mod engine;
 pub mod server;
 pub mod session;

@@ -20,7 +20,9 @@ use tokio::net::UdpSocket;
 use tokio::sync::{mpsc, oneshot};
 
 use super::engine::Engine;
-use super::session::{Advance, MAX_DATAGRAM, Port, Session, SessionConfig, Stats, THINK_TIMEOUT_MS};
+use super::session::{
+    Advance, MAX_DATAGRAM, Port, Session, SessionConfig, Stats, THINK_TIMEOUT_MS,
+};
 use super::standin::StandIn;
 
 /// How to run the server.
@@ -114,9 +116,15 @@ impl Server {
     }
 
     /// As [`Server::bind`], over any [`Engine`].
-    pub async fn bind_with<E: Engine + 'static>(config: ServerConfig, engine: E) -> io::Result<Server> {
+    pub async fn bind_with<E: Engine + 'static>(
+        config: ServerConfig,
+        engine: E,
+    ) -> io::Result<Server> {
         let sp = &config.server;
-        let port = |v: i32| u16::try_from(v).map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, format!("bad port {v}")));
+        let port = |v: i32| {
+            u16::try_from(v)
+                .map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, format!("bad port {v}")))
+        };
         let socks = [
             bind_std(config.bind, port(sp.port)?)?,
             bind_std(config.bind, port(sp.coach_port)?)?,
@@ -134,7 +142,10 @@ impl Server {
         let thread = std::thread::Builder::new()
             .name("lockerroom-server".into())
             .spawn(move || {
-                let rt = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+                let rt = match tokio::runtime::Builder::new_current_thread()
+                    .enable_all()
+                    .build()
+                {
                     Ok(rt) => rt,
                     Err(e) => {
                         tracing::error!("server runtime: {e}");
@@ -227,14 +238,17 @@ fn spawn_reader(sock: Arc<UdpSocket>, port: Port, tx: mpsc::Sender<Incoming>) {
 }
 
 struct Shell {
-    sockets: Vec<Arc<UdpSocket>>,
+    /// Plain non-blocking std sockets for sending: tokio's `try_send_to` reports
+    /// `WouldBlock` until the reactor has seen the socket writable, which drops the
+    /// first datagrams of a fresh socket.
+    sockets: Vec<StdSocket>,
     bind: IpAddr,
     tx: mpsc::Sender<Incoming>,
     send_errors: u64,
 }
 
 impl Shell {
-    fn socket(&self, p: Port) -> Option<&Arc<UdpSocket>> {
+    fn socket(&self, p: Port) -> Option<&StdSocket> {
         match p {
             Port::Player => self.sockets.first(),
             Port::Trainer => self.sockets.get(1),
@@ -247,18 +261,22 @@ impl Shell {
     fn grow<E: Engine>(&mut self, s: &Session<E>) {
         while self.sockets.len() < 3 + s.client_count() {
             let i = self.sockets.len() - 3;
-            let sock = bind_std(self.bind, 0).and_then(UdpSocket::from_std);
+            let sock = bind_std(self.bind, 0).and_then(|s| {
+                let send = s.try_clone()?;
+                Ok((UdpSocket::from_std(s)?, send))
+            });
             match sock {
-                Ok(sock) => {
-                    let sock = Arc::new(sock);
-                    spawn_reader(sock.clone(), Port::Client(i), self.tx.clone());
-                    self.sockets.push(sock);
+                Ok((recv, send)) => {
+                    spawn_reader(Arc::new(recv), Port::Client(i), self.tx.clone());
+                    self.sockets.push(send);
                 }
                 Err(e) => {
                     tracing::error!("cannot bind a client socket: {e}");
-                    // Keep the indices aligned: reuse the player port for this slot.
-                    let s0 = self.sockets[0].clone();
-                    self.sockets.push(s0);
+                    // Keep the indices aligned: answer from the player port.
+                    match self.sockets[0].try_clone() {
+                        Ok(s0) => self.sockets.push(s0),
+                        Err(_) => return,
+                    }
                 }
             }
         }
@@ -268,7 +286,7 @@ impl Shell {
         self.grow(s);
         while let Some((port, to, bytes)) = s.poll_transmit() {
             if let Some(sock) = self.socket(port) {
-                if sock.try_send_to(bytes, to).is_err() {
+                if sock.send_to(bytes, to).is_err() {
                     self.send_errors += 1;
                 }
             }
@@ -298,12 +316,14 @@ async fn drive<E: Engine>(
         send_errors: 0,
     };
     for (k, s) in socks.into_iter().enumerate() {
-        match UdpSocket::from_std(s) {
-            Ok(s) => {
-                let s = Arc::new(s);
+        let pair = s
+            .try_clone()
+            .and_then(|send| Ok((UdpSocket::from_std(s)?, send)));
+        match pair {
+            Ok((recv, send)) => {
                 let port = [Port::Player, Port::Trainer, Port::Coach][k];
-                spawn_reader(s.clone(), port, tx.clone());
-                shell.sockets.push(s);
+                spawn_reader(Arc::new(recv), port, tx.clone());
+                shell.sockets.push(send);
             }
             Err(e) => tracing::error!("socket: {e}"),
         }
@@ -315,7 +335,8 @@ async fn drive<E: Engine>(
             match session.advance() {
                 Advance::WaitDone => {
                     shell.flush(&mut session);
-                    let deadline = tokio::time::Instant::now() + Duration::from_millis(THINK_TIMEOUT_MS);
+                    let deadline =
+                        tokio::time::Instant::now() + Duration::from_millis(THINK_TIMEOUT_MS);
                     while session.waiting_for_done() {
                         tokio::select! {
                             m = rx.recv() => match m {

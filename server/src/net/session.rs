@@ -390,37 +390,67 @@ impl<E: Engine> Session<E> {
                         goalie,
                     }) => {
                         let Some(ver) = Self::version_of(*version) else {
-                            self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)));
+                            self.send_unbound(
+                                port,
+                                from,
+                                &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)),
+                            );
                             return;
                         };
                         if !valid_team_name(team) {
-                            self.send_unbound(port, from, &ServerMessage::Error(Code::new("illegal_teamname")));
+                            self.send_unbound(
+                                port,
+                                from,
+                                &ServerMessage::Error(Code::new("illegal_teamname")),
+                            );
                             return;
                         }
                         match self.engine.add_player(team, ver, *goalie) {
                             Ok((side, unum)) => {
                                 let i = self.new_client(Kind::Player { side, unum }, from, ver);
                                 let pm = self.engine.play_mode();
-                                self.send(i, &ServerMessage::InitPlayer { side, unum, play_mode: pm });
+                                self.send(
+                                    i,
+                                    &ServerMessage::InitPlayer {
+                                        side,
+                                        unum,
+                                        play_mode: pm,
+                                    },
+                                );
                                 self.send_params(i);
                                 if ver >= 18 {
                                     self.clients[i].synch_see = true;
                                     self.send(i, &ServerMessage::Ok(OkReply::SynchSee));
                                 }
                             }
-                            Err(code) => self.send_unbound(port, from, &ServerMessage::Error(Code::new(&code))),
+                            Err(code) => self.send_unbound(
+                                port,
+                                from,
+                                &ServerMessage::Error(Code::new(&code)),
+                            ),
                         }
                     }
                     Some(PlayerCommand::Reconnect { team, unum }) => {
                         match self.engine.reconnect_player(team, *unum) {
                             Ok((side, unum)) => {
-                                let i = self.new_client(Kind::Player { side, unum }, from, MAX_VERSION);
+                                let i =
+                                    self.new_client(Kind::Player { side, unum }, from, MAX_VERSION);
                                 let pm = self.engine.play_mode();
-                                self.send(i, &ServerMessage::Reconnect { side, play_mode: pm });
+                                self.send(
+                                    i,
+                                    &ServerMessage::Reconnect {
+                                        side,
+                                        play_mode: pm,
+                                    },
+                                );
                                 self.send_params(i);
                                 self.clients[i].synch_see = true;
                             }
-                            Err(_) => self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::RECONNECT))),
+                            Err(_) => self.send_unbound(
+                                port,
+                                from,
+                                &ServerMessage::Error(Code::new(Code::RECONNECT)),
+                            ),
                         }
                     }
                     _ => self.stats.dropped_unknown_source += 1,
@@ -428,14 +458,30 @@ impl<E: Engine> Session<E> {
             }
             Port::Trainer => match TrainerCommand::decode_all(data).map(|d| d.message) {
                 Ok(v) if matches!(v.first(), Some(TrainerCommand::Init { .. })) => {
-                    let TrainerCommand::Init { version } = &v[0] else { return };
+                    let TrainerCommand::Init { version } = &v[0] else {
+                        return;
+                    };
                     let sp = self.engine.server_params();
                     if !(sp.coach || sp.coach_w_referee) {
-                        self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::CONNECTED_OFFLINE_COACH_WITHOUT_COACH_MODE)));
+                        self.send_unbound(
+                            port,
+                            from,
+                            &ServerMessage::Error(Code::new(
+                                Code::CONNECTED_OFFLINE_COACH_WITHOUT_COACH_MODE,
+                            )),
+                        );
                         return;
                     }
-                    if self.clients.iter().any(|c| c.alive && c.kind == Kind::Trainer) {
-                        self.send_unbound(port, from, &ServerMessage::Error(Code::new("no_more_offline_coach")));
+                    if self
+                        .clients
+                        .iter()
+                        .any(|c| c.alive && c.kind == Kind::Trainer)
+                    {
+                        self.send_unbound(
+                            port,
+                            from,
+                            &ServerMessage::Error(Code::new("no_more_offline_coach")),
+                        );
                         return;
                     }
                     let ver = Self::version_of(*version).unwrap_or(MAX_VERSION);
@@ -447,12 +493,15 @@ impl<E: Engine> Session<E> {
             },
             Port::Coach => match CoachCommand::decode_all(data).map(|d| d.message) {
                 Ok(v) if matches!(v.first(), Some(CoachCommand::Init { .. })) => {
-                    let CoachCommand::Init { team, version } = &v[0] else { return };
+                    let CoachCommand::Init { team, version } = &v[0] else {
+                        return;
+                    };
                     let side = [Side::Left, Side::Right]
                         .into_iter()
                         .find(|&s| self.engine.team_name(s) == Some(team.as_str()));
                     let taken = |s: Side, cl: &[Client]| {
-                        cl.iter().any(|c| c.alive && c.kind == Kind::Coach { side: s })
+                        cl.iter()
+                            .any(|c| c.alive && c.kind == Kind::Coach { side: s })
                     };
                     match side {
                         Some(s) if !taken(s, &self.clients) => {
@@ -461,7 +510,13 @@ impl<E: Engine> Session<E> {
                             self.send(i, &ServerMessage::InitCoach { side: s });
                             self.send_params(i);
                         }
-                        _ => self.send_unbound(port, from, &ServerMessage::Error(Code::new(Code::NO_SUCH_TEAM_OR_ALREADY_HAVE_COACH))),
+                        _ => self.send_unbound(
+                            port,
+                            from,
+                            &ServerMessage::Error(Code::new(
+                                Code::NO_SUCH_TEAM_OR_ALREADY_HAVE_COACH,
+                            )),
+                        ),
                     }
                 }
                 _ => self.stats.dropped_unknown_source += 1,
@@ -473,7 +528,10 @@ impl<E: Engine> Session<E> {
     fn player_datagram(&mut self, i: usize, side: Side, unum: u8, data: &[u8]) {
         let nul_terminated = data.last() == Some(&0);
         if !nul_terminated {
-            self.send(i, &ServerMessage::Warning(Code::new(Code::MESSAGE_NOT_NULL_TERMINATED)));
+            self.send(
+                i,
+                &ServerMessage::Warning(Code::new(Code::MESSAGE_NOT_NULL_TERMINATED)),
+            );
         }
         let (cmds, err) = PlayerCommand::decode_prefix(data);
         for cmd in &cmds {
@@ -502,7 +560,14 @@ impl<E: Engine> Session<E> {
                 let (l, r) = self.engine.score();
                 let (ours, theirs) = if side == Side::Left { (l, r) } else { (r, l) };
                 let t = self.engine.time();
-                self.send(i, &ServerMessage::Score { time: t, ours, theirs });
+                self.send(
+                    i,
+                    &ServerMessage::Score {
+                        time: t,
+                        ours,
+                        theirs,
+                    },
+                );
             }
             PlayerCommand::SynchSee => {
                 self.clients[i].synch_see = true;
@@ -514,10 +579,24 @@ impl<E: Engine> Session<E> {
             }
             PlayerCommand::Clang { min, max } => {
                 self.clients[i].clang = (*min, *max);
-                let (min32, max32) = (u32::try_from(*min).unwrap_or(0), u32::try_from(*max).unwrap_or(0));
-                self.send(i, &ServerMessage::Ok(OkReply::Clang { min: min32, max: max32 }));
+                let (min32, max32) = (
+                    u32::try_from(*min).unwrap_or(0),
+                    u32::try_from(*max).unwrap_or(0),
+                );
+                self.send(
+                    i,
+                    &ServerMessage::Ok(OkReply::Clang {
+                        min: min32,
+                        max: max32,
+                    }),
+                );
                 let team = CompactString::from(self.engine.team_name(side).unwrap_or(""));
-                let msg = ServerMessage::ClangVersion { team, unum, min: min32, max: max32 };
+                let msg = ServerMessage::ClangVersion {
+                    team,
+                    unum,
+                    min: min32,
+                    max: max32,
+                };
                 for j in 0..self.clients.len() {
                     if self.clients[j].kind == (Kind::Coach { side }) {
                         self.send(j, &msg);
@@ -530,8 +609,20 @@ impl<E: Engine> Session<E> {
                     None => &[0, 1],
                     Some(TeamSel::Our) => &[0],
                     Some(TeamSel::Opp) => &[1],
-                    Some(TeamSel::Left) => if side == Side::Left { &[0] } else { &[1] },
-                    Some(TeamSel::Right) => if side == Side::Right { &[0] } else { &[1] },
+                    Some(TeamSel::Left) => {
+                        if side == Side::Left {
+                            &[0]
+                        } else {
+                            &[1]
+                        }
+                    }
+                    Some(TeamSel::Right) => {
+                        if side == Side::Right {
+                            &[0]
+                        } else {
+                            &[1]
+                        }
+                    }
                     Some(TeamSel::Name(_)) => &[0, 1],
                 };
                 for &w in which {
@@ -559,7 +650,12 @@ impl<E: Engine> Session<E> {
                 }
                 let reply = self.engine.player_command(side, unum, cmd);
                 let pos = self.player_pos(side, unum);
-                self.said.push(Said { side, unum, pos, msg: msg.clone() });
+                self.said.push(Said {
+                    side,
+                    unum,
+                    pos,
+                    msg: msg.clone(),
+                });
                 if let Some(r) = reply {
                     self.send(i, &r);
                 }
@@ -572,7 +668,11 @@ impl<E: Engine> Session<E> {
                         TeamSel::Left => Side::Left,
                         TeamSel::Right => Side::Right,
                         TeamSel::Name(n) => {
-                            if self.engine.team_name(side) == Some(n.as_str()) { side } else { side.opposite() }
+                            if self.engine.team_name(side) == Some(n.as_str()) {
+                                side
+                            } else {
+                                side.opposite()
+                            }
                         }
                     };
                     u8::try_from(*u).ok().map(|u| (s, u))
@@ -633,7 +733,13 @@ impl<E: Engine> Session<E> {
                 }
                 TrainerCommand::Look => {
                     self.fill_global();
-                    let g = std::mem::replace(&mut self.global, SeeGlobal { time: 0, objects: Vec::new() });
+                    let g = std::mem::replace(
+                        &mut self.global,
+                        SeeGlobal {
+                            time: 0,
+                            objects: Vec::new(),
+                        },
+                    );
                     let m = ServerMessage::Ok(OkReply::Look(g));
                     self.send(i, &m);
                     if let ServerMessage::Ok(OkReply::Look(g)) = m {
@@ -649,7 +755,10 @@ impl<E: Engine> Session<E> {
                 TrainerCommand::Say(msg) => {
                     self.send(i, &ServerMessage::Ok(OkReply::Say));
                     let time = self.engine.time();
-                    let hear = ServerMessage::Hear { time, heard: Heard::Trainer(msg.clone()) };
+                    let hear = ServerMessage::Hear {
+                        time,
+                        heard: Heard::Trainer(msg.clone()),
+                    };
                     for j in 0..self.clients.len() {
                         if matches!(self.clients[j].kind, Kind::Player { .. }) {
                             self.send(j, &hear);
@@ -702,7 +811,13 @@ impl<E: Engine> Session<E> {
                 }
                 CoachCommand::Look => {
                     self.fill_global();
-                    let g = std::mem::replace(&mut self.global, SeeGlobal { time: 0, objects: Vec::new() });
+                    let g = std::mem::replace(
+                        &mut self.global,
+                        SeeGlobal {
+                            time: 0,
+                            objects: Vec::new(),
+                        },
+                    );
                     let m = ServerMessage::Ok(OkReply::Look(g));
                     self.send(i, &m);
                     if let ServerMessage::Ok(OkReply::Look(g)) = m {
@@ -758,7 +873,11 @@ impl<E: Engine> Session<E> {
                 (CoachMsg::Freeform(t.clone()), "freeform")
             }
             CoachSay::Clang(t) => {
-                let kind = t.trim_start_matches('(').split([' ', ')']).next().unwrap_or("");
+                let kind = t
+                    .trim_start_matches('(')
+                    .split([' ', ')'])
+                    .next()
+                    .unwrap_or("");
                 let kind = match kind {
                     "define" => "define",
                     "meta" => "meta",
@@ -784,7 +903,13 @@ impl<E: Engine> Session<E> {
                 } else {
                     CoachMsg::UnsupportedClang
                 };
-                self.send(j, &ServerMessage::Hear { time, heard: Heard::OnlineCoach { side, msg } });
+                self.send(
+                    j,
+                    &ServerMessage::Hear {
+                        time,
+                        heard: Heard::OnlineCoach { side, msg },
+                    },
+                );
             }
         }
     }
@@ -800,8 +925,14 @@ impl<E: Engine> Session<E> {
         for e in &events {
             match e {
                 EngineEvent::Referee { time, msg } => {
-                    let to_players = ServerMessage::Hear { time: *time, heard: Heard::Referee(msg.clone()) };
-                    let to_trainer = ServerMessage::HearRefereeTrainer { time: *time, msg: msg.clone() };
+                    let to_players = ServerMessage::Hear {
+                        time: *time,
+                        heard: Heard::Referee(msg.clone()),
+                    };
+                    let to_trainer = ServerMessage::HearRefereeTrainer {
+                        time: *time,
+                        msg: msg.clone(),
+                    };
                     for j in 0..self.clients.len() {
                         match self.clients[j].kind {
                             Kind::Trainer => self.send(j, &to_trainer),
@@ -809,19 +940,31 @@ impl<E: Engine> Session<E> {
                         }
                     }
                 }
-                EngineEvent::PlayerTypeChanged { side, unum, type_id } => {
+                EngineEvent::PlayerTypeChanged {
+                    side,
+                    unum,
+                    type_id,
+                } => {
                     for j in 0..self.clients.len() {
                         let own = match self.clients[j].kind {
                             Kind::Player { side: s, .. } | Kind::Coach { side: s } => s == *side,
                             Kind::Trainer => continue,
                         };
-                        let m = ServerMessage::ChangePlayerType { unum: *unum, type_id: own.then_some(*type_id) };
+                        let m = ServerMessage::ChangePlayerType {
+                            unum: *unum,
+                            type_id: own.then_some(*type_id),
+                        };
                         self.send(j, &m);
                     }
                 }
                 EngineEvent::PlayerDiscarded { side, unum } => {
                     for c in &mut self.clients {
-                        if c.kind == (Kind::Player { side: *side, unum: *unum }) {
+                        if c.kind
+                            == (Kind::Player {
+                                side: *side,
+                                unum: *unum,
+                            })
+                        {
                             c.alive = false;
                         }
                     }
@@ -837,7 +980,9 @@ impl<E: Engine> Session<E> {
 
     /// Does anyone still owe a `(done)` for the current think?
     pub fn waiting_for_done(&self) -> bool {
-        self.clients.iter().any(|c| c.alive && c.awaiting_done && c.missed < MAX_MISSED_DONES)
+        self.clients
+            .iter()
+            .any(|c| c.alive && c.awaiting_done && c.missed < MAX_MISSED_DONES)
     }
 
     /// The think timed out: count the missing `(done)`s and go on.
@@ -879,7 +1024,11 @@ impl<E: Engine> Session<E> {
                 return Advance::Quantum;
             }
             if let Some(waiting) = thought {
-                return if waiting { Advance::WaitDone } else { Advance::Idle };
+                return if waiting {
+                    Advance::WaitDone
+                } else {
+                    Advance::Idle
+                };
             }
         }
     }
@@ -898,10 +1047,16 @@ impl<E: Engine> Session<E> {
     }
 
     fn send_sense_body(&mut self, i: usize) {
-        let Kind::Player { side, unum } = self.clients[i].kind else { return };
+        let Kind::Player { side, unum } = self.clients[i].kind else {
+            return;
+        };
         let time = self.engine.time();
         let ver = self.clients[i].version;
-        if let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) {
+        if let Some(v) = self
+            .views
+            .iter()
+            .find(|v| v.seen.side == side && v.seen.unum == unum)
+        {
             sense_body(&v.body, time, ver, &mut self.sb);
         } else {
             return;
@@ -926,7 +1081,10 @@ impl<E: Engine> Session<E> {
             return;
         }
         let sp = self.engine.server_params();
-        let params = AudioParams { audio_cut_dist: sp.audio_cut_dist, hear_decay: sp.hear_decay };
+        let params = AudioParams {
+            audio_cut_dist: sp.audio_cut_dist,
+            hear_decay: sp.hear_decay,
+        };
         let time = self.engine.time();
         let said = std::mem::take(&mut self.to_deliver);
         let mut heard = Vec::new();
@@ -936,10 +1094,23 @@ impl<E: Engine> Session<E> {
             }
             match self.clients[i].kind {
                 Kind::Player { side, unum } => {
-                    let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) else { continue };
-                    let l = Listener { side, unum, pos: v.seen.pos, head: v.seen.body + v.seen.neck };
+                    let Some(v) = self
+                        .views
+                        .iter()
+                        .find(|v| v.seen.side == side && v.seen.unum == unum)
+                    else {
+                        continue;
+                    };
+                    let l = Listener {
+                        side,
+                        unum,
+                        pos: v.seen.pos,
+                        head: v.seen.body + v.seen.neck,
+                    };
                     heard.clear();
-                    hear::deliver(&l, &mut self.clients[i].audio, &said, &params, |h| heard.push(h));
+                    hear::deliver(&l, &mut self.clients[i].audio, &said, &params, |h| {
+                        heard.push(h)
+                    });
                     for h in heard.drain(..) {
                         self.send(i, &ServerMessage::Hear { time, heard: h });
                     }
@@ -950,7 +1121,14 @@ impl<E: Engine> Session<E> {
                     }
                     for s in &said {
                         let team = CompactString::from(self.engine.team_name(s.side).unwrap_or(""));
-                        let m = ServerMessage::Hear { time, heard: Heard::Player { team, unum: s.unum, msg: s.msg.clone() } };
+                        let m = ServerMessage::Hear {
+                            time,
+                            heard: Heard::Player {
+                                team,
+                                unum: s.unum,
+                                msg: s.msg.clone(),
+                            },
+                        };
                         self.send(i, &m);
                     }
                 }
@@ -961,7 +1139,8 @@ impl<E: Engine> Session<E> {
     }
 
     fn visuals(&mut self, synch: bool) {
-        let wants = |c: &Client| c.alive && matches!(c.kind, Kind::Player { .. }) && c.synch_see == synch;
+        let wants =
+            |c: &Client| c.alive && matches!(c.kind, Kind::Player { .. }) && c.synch_see == synch;
         if !self.clients.iter().any(wants) {
             return;
         }
@@ -975,8 +1154,16 @@ impl<E: Engine> Session<E> {
             if !wants(&self.clients[i]) {
                 continue;
             }
-            let Kind::Player { side, unum } = self.clients[i].kind else { continue };
-            let Some(v) = self.views.iter().find(|v| v.seen.side == side && v.seen.unum == unum) else { continue };
+            let Kind::Player { side, unum } = self.clients[i].kind else {
+                continue;
+            };
+            let Some(v) = self
+                .views
+                .iter()
+                .find(|v| v.seen.side == side && v.seen.unum == unum)
+            else {
+                continue;
+            };
             let interval = send_interval(v.view_width, v.view_quality, synch);
             if !self.clients[i].visual.tick(interval) {
                 continue;
@@ -996,7 +1183,10 @@ impl<E: Engine> Session<E> {
                     land_focus_rate: traits.land_focus_dist_noise_rate,
                 }
             } else {
-                Model::Quantize { dist_qstep: sp.quantize_step, land_qstep: sp.quantize_step_l }
+                Model::Quantize {
+                    dist_qstep: sp.quantize_step,
+                    land_qstep: sp.quantize_step_l,
+                }
             };
             let viewer = Viewer {
                 side,
@@ -1007,7 +1197,11 @@ impl<E: Engine> Session<E> {
                 neck: v.seen.neck,
                 visible_angle: visible_angle(&sp, v.view_width, c.synch_see),
                 model,
-                focus_point: if c.version >= 18 { v.focus_point } else { v.seen.pos },
+                focus_point: if c.version >= 18 {
+                    v.focus_point
+                } else {
+                    v.seen.pos
+                },
                 lengths: ObservationLengths::of(&traits),
                 line_qstep: sp.quantize_step_l,
             };
@@ -1038,7 +1232,13 @@ impl<E: Engine> Session<E> {
             self.engine.team_name(Side::Left).unwrap_or(""),
             self.engine.team_name(Side::Right).unwrap_or(""),
         ];
-        see_global(self.engine.time(), &self.engine.ball(), &self.seen, names, &mut self.global);
+        see_global(
+            self.engine.time(),
+            &self.engine.ball(),
+            &self.seen,
+            names,
+            &mut self.global,
+        );
     }
 
     fn coach_visuals(&mut self) {
@@ -1108,14 +1308,23 @@ impl<E: Engine> Session<E> {
 pub fn valid_team_name(name: &str) -> bool {
     !name.is_empty()
         && name.len() <= 15
-        && name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+        && name
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
 }
 
 /// A team graphic tile: an 8x8 XPM (`"8 8 NCOLORS 1"`, the colours, 8 rows of 8).
 fn valid_xpm_tile(xpm: &[String]) -> bool {
-    let Some(header) = xpm.first() else { return false };
-    let nums: Vec<i64> = header.split_whitespace().filter_map(|t| t.parse().ok()).collect();
-    let [w, h, colors, cpp] = nums[..] else { return false };
+    let Some(header) = xpm.first() else {
+        return false;
+    };
+    let nums: Vec<i64> = header
+        .split_whitespace()
+        .filter_map(|t| t.parse().ok())
+        .collect();
+    let [w, h, colors, cpp] = nums[..] else {
+        return false;
+    };
     if w != 8 || h != 8 || cpp != 1 || colors < 1 {
         return false;
     }

@@ -205,7 +205,11 @@ impl StandIn {
             && self.mode_timer >= self.sp.kick_off_wait.max(0) as u32
             && self.half > 1
         {
-            let side = if self.half % 2 == 0 { Side::Right } else { Side::Left };
+            let side = if self.half % 2 == 0 {
+                Side::Right
+            } else {
+                Side::Left
+            };
             self.kick_off(side);
         }
     }
@@ -234,7 +238,12 @@ impl Engine for StandIn {
         self.teams[idx(side)].as_deref()
     }
 
-    fn add_player(&mut self, team: &str, _version: u32, goalie: bool) -> Result<(Side, u8), String> {
+    fn add_player(
+        &mut self,
+        team: &str,
+        _version: u32,
+        goalie: bool,
+    ) -> Result<(Side, u8), String> {
         let side = if self.teams[0].as_deref() == Some(team) {
             Side::Left
         } else if self.teams[1].as_deref() == Some(team) {
@@ -254,7 +263,12 @@ impl Engine for StandIn {
             .filter(|p| p.side == side)
             .map(|p| p.unum)
             .collect();
-        if goalie && self.players.iter().any(|p| p.side == side && p.goalie && p.enabled) {
+        if goalie
+            && self
+                .players
+                .iter()
+                .any(|p| p.side == side && p.goalie && p.enabled)
+        {
             return Err(Code::NO_MORE_TEAM_OR_PLAYER_OR_GOALIE.into());
         }
         let Some(unum) = (1..=11u8).find(|u| !taken.contains(u)) else {
@@ -311,7 +325,12 @@ impl Engine for StandIn {
         }
     }
 
-    fn player_command(&mut self, side: Side, unum: u8, cmd: &PlayerCommand) -> Option<ServerMessage> {
+    fn player_command(
+        &mut self,
+        side: Side,
+        unum: u8,
+        cmd: &PlayerCommand,
+    ) -> Option<ServerMessage> {
         let mode = self.mode;
         let ball = self.ball;
         let sp = self.sp.clone();
@@ -325,7 +344,8 @@ impl Engine for StandIn {
         let reply = match cmd {
             PlayerCommand::Turn { moment } => {
                 let m = moment.clamp(sp.minmoment, sp.maxmoment);
-                p.body = normalize_angle(p.body + deg2rad(m) / (1.0 + sp.inertia_moment * p.vel.r()));
+                p.body =
+                    normalize_angle(p.body + deg2rad(m) / (1.0 + sp.inertia_moment * p.vel.r()));
                 p.counts.turn += 1;
                 None
             }
@@ -335,13 +355,17 @@ impl Engine for StandIn {
                 }
                 p.neck_done = true;
                 let a = angle.clamp(sp.minneckmoment, sp.maxneckmoment);
-                p.neck = (p.neck + deg2rad(a)).clamp(deg2rad(sp.minneckang), deg2rad(sp.maxneckang));
+                p.neck =
+                    (p.neck + deg2rad(a)).clamp(deg2rad(sp.minneckang), deg2rad(sp.maxneckang));
                 p.counts.turn_neck += 1;
                 None
             }
             PlayerCommand::Dash { power, dir } => {
                 let pw = power.clamp(sp.min_dash_power, sp.max_dash_power);
-                let d = deg2rad(dir.unwrap_or(0.0).clamp(sp.min_dash_angle, sp.max_dash_angle));
+                let d = deg2rad(
+                    dir.unwrap_or(0.0)
+                        .clamp(sp.min_dash_angle, sp.max_dash_angle),
+                );
                 p.accel = Vec2::polar(pw * sp.dash_power_rate, p.body + d);
                 p.counts.dash += 1;
                 None
@@ -360,21 +384,30 @@ impl Engine for StandIn {
                     p.counts.kick += 1;
                     let pw = power.clamp(sp.minpower, sp.maxpower);
                     let dir_rad = p.body + deg2rad(dir.clamp(sp.minmoment, sp.maxmoment));
-                    let rate = sp.kick_power_rate * (1.0 - 0.25 * (d - sp.player_size - sp.ball_size).max(0.0) / sp.kickable_margin);
+                    let rate = sp.kick_power_rate
+                        * (1.0
+                            - 0.25 * (d - sp.player_size - sp.ball_size).max(0.0)
+                                / sp.kickable_margin);
                     kick_accel = Some(Vec2::polar(pw * rate, dir_rad));
                     kicked_off = matches!(mode, PlayMode::KickOffL | PlayMode::KickOffR);
                 }
                 None
             }
             PlayerCommand::Move { x, y } => {
-                let allowed = matches!(
-                    mode,
-                    PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR
-                ) || (p.goalie && p.moves_since_catch >= 0 && mode != PlayMode::PlayOn);
+                let allowed =
+                    matches!(
+                        mode,
+                        PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR
+                    ) || (p.goalie && p.moves_since_catch >= 0 && mode != PlayMode::PlayOn);
                 if !allowed {
                     return None;
                 }
-                if p.goalie && !matches!(mode, PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR) {
+                if p.goalie
+                    && !matches!(
+                        mode,
+                        PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR
+                    )
+                {
                     if p.moves_since_catch >= sp.goalie_max_moves {
                         return Some(ServerMessage::Error(Code::new(Code::TOO_MANY_MOVES)));
                     }
@@ -385,7 +418,9 @@ impl Engine for StandIn {
                 let (mut mx, my) = (x.clamp(-57.5, 57.5), y.clamp(-39.0, 39.0));
                 if mx > 0.0 {
                     mx = -mx;
-                    warn = Some(ServerMessage::Warning(Code::new(Code::MOVING_TO_OPPONENT_FIELD)));
+                    warn = Some(ServerMessage::Warning(Code::new(
+                        Code::MOVING_TO_OPPONENT_FIELD,
+                    )));
                 }
                 p.pos = Vec2::new(mx * s, my * s);
                 p.vel = Vec2::ZERO;
@@ -416,8 +451,10 @@ impl Engine for StandIn {
                 match t {
                     Some((dist, dir)) => {
                         if p.arm_movable == 0 {
-                            p.arm_target =
-                                Some(p.pos.add(Vec2::polar(*dist, p.body + p.neck + deg2rad(*dir))));
+                            p.arm_target = Some(
+                                p.pos
+                                    .add(Vec2::polar(*dist, p.body + p.neck + deg2rad(*dir))),
+                            );
                             p.arm_expires = sp.point_to_duration.max(0) as u32;
                             p.arm_movable = sp.point_to_ban.max(0) as u32;
                             p.counts.pointto += 1;
@@ -509,7 +546,11 @@ impl Engine for StandIn {
                 }
                 ok(OkReply::Recover)
             }
-            TrainerCommand::ChangePlayerType { team, unum, type_id } => {
+            TrainerCommand::ChangePlayerType {
+                team,
+                unum,
+                type_id,
+            } => {
                 let n = self.types.len() as i32;
                 let side = (0..2).find(|&i| self.teams[i].as_deref() == Some(team.as_str()));
                 let Some(si) = side else {
@@ -556,7 +597,11 @@ impl Engine for StandIn {
                 return Some(ServerMessage::Warning(Code::new("no_such_player")));
             };
             p.type_id = type_id;
-            self.events.push(EngineEvent::PlayerTypeChanged { side, unum, type_id });
+            self.events.push(EngineEvent::PlayerTypeChanged {
+                side,
+                unum,
+                type_id,
+            });
             reply = Some(ServerMessage::Ok(OkReply::ChangePlayerType {
                 team: None,
                 unum,
@@ -572,7 +617,10 @@ impl Engine for StandIn {
             p.vel = p.vel.add(p.accel);
             let s = p.vel.r();
             if s > sp.player_speed_max {
-                p.vel = Vec2::new(p.vel.x * sp.player_speed_max / s, p.vel.y * sp.player_speed_max / s);
+                p.vel = Vec2::new(
+                    p.vel.x * sp.player_speed_max / s,
+                    p.vel.y * sp.player_speed_max / s,
+                );
             }
             p.pos = p.pos.add(p.vel);
             p.vel = Vec2::new(p.vel.x * sp.player_decay, p.vel.y * sp.player_decay);
@@ -586,15 +634,24 @@ impl Engine for StandIn {
         self.ball.vel = self.ball.vel.add(self.ball_accel);
         let s = self.ball.vel.r();
         if s > sp.ball_speed_max && self.ball_accel != Vec2::ZERO {
-            self.ball.vel = Vec2::new(self.ball.vel.x * sp.ball_speed_max / s, self.ball.vel.y * sp.ball_speed_max / s);
+            self.ball.vel = Vec2::new(
+                self.ball.vel.x * sp.ball_speed_max / s,
+                self.ball.vel.y * sp.ball_speed_max / s,
+            );
         }
         self.ball_accel = Vec2::ZERO;
         self.ball.pos = self.ball.pos.add(self.ball.vel);
-        self.ball.vel = Vec2::new(self.ball.vel.x * sp.ball_decay, self.ball.vel.y * sp.ball_decay);
+        self.ball.vel = Vec2::new(
+            self.ball.vel.x * sp.ball_decay,
+            self.ball.vel.y * sp.ball_decay,
+        );
 
         let stopped = matches!(
             self.mode,
-            PlayMode::BeforeKickOff | PlayMode::AfterGoalL | PlayMode::AfterGoalR | PlayMode::TimeOver
+            PlayMode::BeforeKickOff
+                | PlayMode::AfterGoalL
+                | PlayMode::AfterGoalR
+                | PlayMode::TimeOver
         );
         if stopped {
             self.stoppage += 1;
@@ -676,7 +733,9 @@ impl Engine for StandIn {
                 type_id: p.type_id,
                 view_width: p.view_width,
                 view_quality: p.view_quality,
-                focus_point: p.pos.add(Vec2::polar(p.focus_dist, p.body + p.neck + p.focus_dir)),
+                focus_point: p
+                    .pos
+                    .add(Vec2::polar(p.focus_dist, p.body + p.neck + p.focus_dir)),
             });
         }
     }

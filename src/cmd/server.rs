@@ -1,0 +1,111 @@
+//! `lockerroom server`: the embedded rcssserver-compatible soccer server.
+//!
+//! `lockerroom server [--seed N] [--synch] [--bind 127.0.0.1]
+//!  [--conf-dir DIR | --server-conf FILE --player-conf FILE] [server::k=v ...]`
+//! reads rcssserver-format conf files (defaults when none are given), applies the
+//! trailing assignments in rcssserver's own syntax, serves until the match ends
+//! (auto mode) or Ctrl-C, and prints `RESULT left=NAME right=NAME score=L-R cycles=N`.
+//! `lockerroom server bench` runs the speed benchmark instead: 22 players and two
+//! coaches as real UDP clients that answer `(done)` at once, for N synch cycles.
+
+use std::net::IpAddr;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use bridge::params::{PlayerParams, ServerParams, apply_conf_text};
+use clap::{Parser, Subcommand};
+use server::net::{Server, ServerConfig};
+
+#[derive(Debug, Parser)]
+pub struct Args {
+    #[command(subcommand)]
+    pub action: Option<Action>,
+    /// Seed for every random draw (default: the current time, as rcssserver).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Synch mode (same as `server::synch_mode=true`).
+    #[arg(long)]
+    pub synch: bool,
+    /// Address to bind the ports on.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: IpAddr,
+    /// Folder with `server.conf` and `player.conf` (rcssserver's `RCSS_CONF_DIR`).
+    #[arg(long, conflicts_with_all = ["server_conf", "player_conf"])]
+    pub conf_dir: Option<PathBuf>,
+    #[arg(long)]
+    pub server_conf: Option<PathBuf>,
+    #[arg(long)]
+    pub player_conf: Option<PathBuf>,
+    /// rcssserver-style assignments: `server::half_time=10 player::pt_max=1`.
+    pub assignments: Vec<String>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Action {
+    /// Benchmark: 22 players + 2 coaches over loopback UDP, synch mode.
+    Bench {
+        /// Cycles to run.
+        #[arg(long, default_value_t = 6000)]
+        cycles: u32,
+    },
+}
+
+fn load(args: &Args) -> Result<(ServerParams, PlayerParams)> {
+    let mut sp = ServerParams::default();
+    let mut pp = PlayerParams::default();
+    let (s, p) = match (&args.conf_dir, &args.server_conf, &args.player_conf) {
+        (Some(d), _, _) => (Some(d.join("server.conf")), Some(d.join("player.conf"))),
+        (None, s, p) => (s.clone(), p.clone()),
+    };
+    for file in [s, p].into_iter().flatten() {
+        let text = std::fs::read_to_string(&file)
+            .with_context(|| format!("cannot read {}", file.display()))?;
+        let errors = apply_conf_text(&file.display().to_string(), &text, &mut sp, &mut pp);
+        if let Some(e) = errors.first() {
+            bail!("{e}");
+        }
+    }
+    for a in &args.assignments {
+        sp.apply_assignment(&mut pp, a)
+            .with_context(|| format!("bad assignment `{a}`"))?;
+    }
+    if args.synch {
+        sp.synch_mode = true;
+    }
+    Ok((sp, pp))
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let (sp, pp) = load(&args)?;
+    let seed = args.seed.unwrap_or_else(|| {
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_secs())
+            .unwrap_or(0)
+    });
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()?;
+    if let Some(Action::Bench { cycles }) = args.action {
+        let report = rt.block_on(server::net::bench::run(u64::from(cycles), seed))?;
+        println!("{report}");
+        return Ok(());
+    }
+    let cfg = ServerConfig {
+        server: sp,
+        player: pp,
+        seed,
+        bind: args.bind,
+    };
+    rt.block_on(async move {
+        let server = Server::bind(cfg)
+            .await
+            .context("cannot bind the server ports")?;
+        let (p, t, c) = server.ports();
+        tracing::info!(player = p, trainer = t, coach = c, "server listening");
+        let result = server.run_until_end().await;
+        println!("{}", result.result_line());
+        Ok(())
+    })
+}
