@@ -523,3 +523,97 @@ fn the_first_kick_off_assigns_types_unless_mult_default_is_allowed() {
     assert_eq!(g.world.player(g.left[1]).unwrap().type_id, 5);
     assert_eq!(g.world.player(g.left[0]).unwrap().type_id, 0);
 }
+
+#[test]
+fn a_draw_after_all_halves_goes_to_penalties() {
+    let p = params(|sp| {
+        sp.half_time = 10;
+        sp.nr_extra_halfs = 0;
+    });
+    let mut g = game(p, &[true, false], &[true, false]);
+    g.start();
+    assert!(g.steps_until(200, PlayMode::BeforeKickOff));
+    g.trainer(TrainerCommand::Start);
+    g.trainer(TrainerCommand::ChangeMode(PlayMode::PlayOn));
+    g.heard.clear();
+    // at the end of normal time the penalty referee takes over: the side of the
+    // field is announced and the first taker's setup begins, the ball on the spot
+    let mut started = false;
+    for _ in 0..200 {
+        g.step();
+        if bridge::types::PlayMode::ALL
+            .iter()
+            .any(|m| *m == g.world.play_mode() && m.as_str().starts_with("penalty_setup"))
+        {
+            started = true;
+            break;
+        }
+    }
+    assert!(started, "{:?}", g.msgs());
+    assert_eq!(g.world.time(), 200);
+    let msgs = g.msgs();
+    let n = msgs.len();
+    assert!(matches!(msgs[n - 2], RefereeMsg::PenaltyOnfield(_)), "{msgs:?}");
+    assert!(g.world.ball().pos().y == 0.0 && g.world.ball().pos().x.abs() == 10.0);
+    // the coach-less shoot-out goes on by itself: players are placed, the setup turns
+    // into ready, unkicked penalties are missed
+    g.heard.clear();
+    for _ in 0..400 {
+        g.step();
+    }
+    let msgs = g.msgs();
+    assert!(
+        msgs.iter().any(
+            |m| m.clone().eq(&RefereeMsg::PlayMode(PlayMode::PenaltyReadyL))
+                || m.clone().eq(&RefereeMsg::PlayMode(PlayMode::PenaltyReadyR))
+        ),
+        "{msgs:?}"
+    );
+    assert!(
+        msgs.iter().any(|m| matches!(
+            m,
+            RefereeMsg::PlayMode(PlayMode::PenaltyMissL | PlayMode::PenaltyMissR)
+        )),
+        "{msgs:?}"
+    );
+}
+
+#[test]
+fn auto_mode_kicks_off_and_ends_the_game() {
+    // short_game: auto_mode, connect_wait 20, kick_off_wait 10, 100-cycle halves,
+    // no extra halves, no penalties, game_over_wait 5
+    let p = params(|sp| {
+        sp.auto_mode = true;
+        sp.connect_wait = 20;
+        sp.kick_off_wait = 10;
+        sp.half_time = 10;
+        sp.nr_extra_halfs = 0;
+        sp.penalty_shoot_outs = false;
+        sp.game_over_wait = 5;
+    });
+    let mut g = game(p, &[false], &[false]);
+    // fewer than 22 players: connect_wait cycles, then the kick-off
+    for i in 0..20 {
+        assert_eq!(g.world.play_mode(), PlayMode::BeforeKickOff, "cycle {i}");
+        g.step();
+    }
+    assert_eq!(g.world.play_mode(), PlayMode::KickOffL);
+    g.trainer(TrainerCommand::ChangeMode(PlayMode::PlayOn));
+    assert!(g.steps_until(200, PlayMode::BeforeKickOff));
+    assert_eq!(g.world.time(), 100);
+    // the half-time step is the first of kick_off_wait (10)
+    for _ in 0..8 {
+        g.step();
+        assert_eq!(g.world.play_mode(), PlayMode::BeforeKickOff);
+    }
+    g.step();
+    assert_eq!(g.world.play_mode(), PlayMode::KickOffR);
+    g.trainer(TrainerCommand::ChangeMode(PlayMode::PlayOn));
+    assert!(g.steps_until(200, PlayMode::TimeOver));
+    let mut over = 0;
+    for _ in 0..10 {
+        let ev = g.world.step(&mut g.rng);
+        over += ev.iter().filter(|e| matches!(e, Event::GameOver)).count();
+    }
+    assert_eq!(over, 1);
+}

@@ -336,6 +336,8 @@ struct ClientFile {
     version: f64,
     goalie: bool,
     unum: Option<u8>,
+    /// The side of rcssserver's init reply.
+    side: Option<Side>,
 }
 
 /// A block's key: the cycle label of its sense_body and its ordinal among the blocks of
@@ -368,6 +370,7 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
     let mut version = 3.0;
     let mut goalie = false;
     let mut unum = None;
+    let mut side = None;
     for l in &lines {
         if l.port != 6000 {
             continue;
@@ -388,9 +391,12 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
             }
             Direction::FromServer if unum.is_none() => {
                 if let Ok(d) = ServerMessage::decode(&l.payload)
-                    && let ServerMessage::InitPlayer { unum: u, .. } = d.message
+                    && let ServerMessage::InitPlayer {
+                        unum: u, side: s, ..
+                    } = d.message
                 {
                     unum = Some(u);
+                    side = Some(s);
                 }
             }
             _ => {}
@@ -439,6 +445,7 @@ fn load_client(path: &Path) -> Result<ClientFile, TraceError> {
         version,
         goalie,
         unum,
+        side,
     })
 }
 
@@ -580,9 +587,17 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
     // The heterogeneous types must be rcssserver's for the same seed.
     check_player_types(&main, &world, &mut report);
 
-    // Players join in file order: main, then the companions.
-    let mut ids = Vec::new();
-    for f in std::iter::once(&main).chain(comps.iter()) {
+    // Players join so that each gets rcssserver's side and number: the left team first
+    // (the first team name plays left), each team in unum order.
+    let clients: Vec<&ClientFile> = std::iter::once(&main).chain(comps.iter()).collect();
+    let mut order: Vec<usize> = (0..clients.len()).collect();
+    order.sort_by_key(|&i| {
+        let c = clients[i];
+        (c.side == Some(Side::Right), c.unum.unwrap_or(u8::MAX), i)
+    });
+    let mut ids = vec![PlayerId(0); clients.len()];
+    for &i in &order {
+        let f = clients[i];
         let id = world
             .add_player(&f.team, f.version, f.goalie)
             .map_err(|e| TraceError::Content {
@@ -596,7 +611,15 @@ pub fn replay(main_path: &Path) -> Result<Report, TraceError> {
                 f.name, f.unum
             ));
         }
-        ids.push(id);
+        if f.side
+            .is_some_and(|s| s != world.players()[id.index()].side)
+        {
+            report.notes.push(format!(
+                "{}: joined on the other side than rcssserver's",
+                f.name
+            ));
+        }
+        ids[i] = id;
     }
     world.drain_events();
 
