@@ -207,8 +207,10 @@ impl World {
     /// synch_see): `visible_angle` for normal, half/double for narrow/wide, and with
     /// synch_see 2/3, 4/3, 6/3 of it.
     pub fn visible_angle(&self, id: PlayerId) -> f64 {
-        let p = &self.players[id.index()];
         let d = deg2rad(self.params.server.visible_angle);
+        let Some(p) = self.players.get(id.index()) else {
+            return d;
+        };
         match (p.synch_see, p.view_width) {
             (false, ViewWidth::Narrow) => d / 2.0,
             (false, ViewWidth::Normal) => d,
@@ -315,6 +317,11 @@ impl World {
         let r = drand(rng, 0.0, max_rand);
         let a = drand(rng, -std::f64::consts::PI, std::f64::consts::PI);
         accel += Vec2::polar(r, a);
+        if !accel.is_finite() {
+            // only degenerate parameters (kickable_margin 0, ...) get here
+            tracing::warn!(?accel, "a kick with a non-finite acceleration is dropped");
+            accel = Vec2::ZERO;
+        }
         self.kick_taken(id, accel);
         self.players[id.index()].counters.kick += 1;
         CommandResult::done()

@@ -1012,6 +1012,8 @@ impl World {
             ),
             _ => return,
         };
+        // rcssserver uses a fixed 2.5 m here (its `offsideActiveArea()` is commented
+        // out), not `offside_active_area_size`.
         let c = CArea::new(op, 2.5);
         let fld = RArea::centered(center, size);
         let margin = self.params.server.offside_kick_margin;
@@ -1788,6 +1790,7 @@ impl World {
         }
         if self.referee.left_illegal_counter > duration {
             self.clear_ball_catcher();
+            // IllegalDefenseRef::calculateFreeKickPositon: a fixed (-41.5, 0)
             self.place_ball(IllegalDefenseL, Some(Side::Right), Vec2::new(-41.5, 0.0));
             self.referee.left_illegal_counter = 0;
             self.referee.after_illegal_defense_time = 0;
