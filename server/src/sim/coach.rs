@@ -12,6 +12,10 @@ use super::object::PlayerId;
 use super::params::MAX_PLAYER;
 use super::world::{World, side_index};
 
+/// The largest coordinate or velocity component a trainer move may set (metres,
+/// metres per cycle).
+const TRAINER_LIMIT: f64 = 1.0e6;
+
 fn warning(code: &str) -> ServerMessage {
     ServerMessage::Warning(Code::new(code))
 }
@@ -57,7 +61,18 @@ impl World {
         if !finite {
             return error(Code::ILLEGAL_OBJECT_FORM);
         }
-        let pos = Vec2::new(m.x, m.y);
+        // rcssserver takes any number here; magnitudes whose squares overflow would turn
+        // the whole world into infinities and NaN, so they are bounded (a deliberate
+        // difference for absurd inputs only).
+        let b = |v: f64| v.clamp(-TRAINER_LIMIT, TRAINER_LIMIT);
+        let pos = Vec2::new(b(m.x), b(m.y));
+        let m = &TrainerMove {
+            object: m.object.clone(),
+            x: pos.x,
+            y: pos.y,
+            dir: m.dir,
+            vel: m.vel.map(|(x, y)| (b(x), b(y))),
+        };
         match &m.object {
             MoveObject::Ball => {
                 self.clear_ball_catcher();
