@@ -38,7 +38,8 @@ use crate::percept::view::{Timer, TimerEvent, VisualCounter, send_interval, visi
 
 /// Largest datagram accepted (rcssserver reads into 8 KiB buffers).
 pub const MAX_DATAGRAM: usize = 8192;
-/// Datagrams handled from one client per cycle; the rest are dropped and counted.
+/// Datagrams handled from one client per think round (per 10 ms quantum in real
+/// time it is per cycle); the rest are dropped and counted.
 pub const MAX_DATAGRAMS_PER_CYCLE: u32 = 64;
 /// rcssserver waits at most this long for the `(done)`s of a cycle (ms).
 pub const THINK_TIMEOUT_MS: u64 = 1250;
@@ -1039,7 +1040,6 @@ impl<E: Engine> Session<E> {
         let (inc, max) = (sp.hear_inc, sp.hear_max);
         for c in &mut self.clients {
             c.audio.regenerate(inc, max);
-            c.datagrams_this_cycle = 0;
         }
         std::mem::swap(&mut self.to_deliver, &mut self.said);
         self.said.clear();
@@ -1261,6 +1261,9 @@ impl<E: Engine> Session<E> {
     /// Send `(think)`; true when someone must answer.
     fn think(&mut self) -> bool {
         self.thinks += 1;
+        for c in &mut self.clients {
+            c.datagrams_this_cycle = 0;
+        }
         let mut any = false;
         for i in 0..self.clients.len() {
             let c = &self.clients[i];
