@@ -33,7 +33,6 @@ struct Game {
     world: World,
     rng: SimRng,
     left: Vec<PlayerId>,
-    right: Vec<PlayerId>,
 }
 
 /// `n_left` players of "Alpha" (the first a goalie if `goalie`), `n_right` of "Beta",
@@ -44,19 +43,14 @@ fn game(params: Params, n_left: usize, n_right: usize, goalie: bool) -> Game {
     let left = (0..n_left)
         .map(|i| world.add_player("Alpha", 19.0, goalie && i == 0).unwrap())
         .collect();
-    let right = (0..n_right)
-        .map(|i| world.add_player("Beta", 19.0, goalie && i == 0).unwrap())
-        .collect();
+    for i in 0..n_right {
+        world.add_player("Beta", 19.0, goalie && i == 0).unwrap();
+    }
     world.apply_trainer_command(&TrainerCommand::Start);
     world.step(&mut rng);
     world.apply_trainer_command(&TrainerCommand::ChangeMode(PlayMode::PlayOn));
     world.drain_events();
-    Game {
-        world,
-        rng,
-        left,
-        right,
-    }
+    Game { world, rng, left }
 }
 
 impl Game {
