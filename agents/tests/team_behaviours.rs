@@ -1,0 +1,287 @@
+//! The internal behaviours, fed hand-made situations.
+
+use agents::team::behaviours::{self, Inbox, Outgoing};
+use agents::team::internal::{
+    FormationSource, InternalState, LockerRoom, PositionMap, SetPlayAction,
+};
+use agents::team::situation::{Phase, SeenPlayer, Situation};
+use config::{Agreement, Point, SetPlayKind};
+use proptest::prelude::*;
+
+fn situation(cycle: u32, phase: Phase, ball: Point) -> Situation {
+    Situation {
+        cycle,
+        cycles_remaining: 6000u32.saturating_sub(cycle),
+        goal_difference: 0,
+        phase,
+        ball: Some(ball),
+        my_unum: 7,
+        me: Point::new(-10.0, 0.0),
+        teammates: Vec::new(),
+        opponents: Vec::new(),
+        fastest_teammate: None,
+        my_ball_cycles: None,
+        goalie: false,
+        offside_line: None,
+    }
+}
+
+fn locker() -> LockerRoom {
+    LockerRoom::new(Agreement::default_shipped())
+}
+
+#[test]
+fn flexible_spot_stays_in_the_home_range_and_moves_toward_the_ball() {
+    let mut l = locker();
+    let mut st = InternalState::new(7, false, &l, false);
+    let home = st.target.home;
+    let ball = Point::new(30.0, 25.0);
+    behaviours::run(
+        &situation(10, Phase::PlayOn, ball),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert!(
+        st.target.home_range.contains(st.target.spot),
+        "{:?}",
+        st.target
+    );
+    assert!(
+        st.target.spot.distance(ball) < home.distance(ball),
+        "moved toward the ball"
+    );
+
+    let mut rigid = InternalState::new(7, false, &l, true);
+    behaviours::run(
+        &situation(10, Phase::PlayOn, ball),
+        &mut rigid,
+        &mut l,
+        Inbox::default(),
+    );
+    assert_eq!(
+        rigid.target.spot, rigid.target.home,
+        "the rigid team stays home"
+    );
+}
+
+#[test]
+fn the_switch_rule_applies_at_a_stoppage_not_during_play() {
+    let mut l = locker();
+    let mut st = InternalState::new(7, false, &l, false);
+    assert_eq!(st.formation.name, "4-4-2");
+    let mut sit = situation(5200, Phase::PlayOn, Point::new(0.0, 0.0));
+    sit.goal_difference = -1;
+    sit.cycles_remaining = 800;
+    behaviours::run(&sit, &mut st, &mut l, Inbox::default());
+    assert_eq!(st.formation.name, "4-4-2", "no switch during play_on");
+    sit.cycle += 1;
+    sit.phase = Phase::TheirSetPiece(SetPlayKind::KickIn);
+    behaviours::run(&sit, &mut st, &mut l, Inbox::default());
+    assert_eq!(st.formation.name, "2-4-4", "losing by 1 with < 1000 left");
+    assert_eq!(st.formation.source, FormationSource::Rule);
+    assert_eq!(st.formation.adopted_cycle, 5201);
+}
+
+#[test]
+fn a_coach_switch_applies_from_its_cycle() {
+    let mut l = locker();
+    let mut st = InternalState::new(7, false, &l, false);
+    let inbox = Inbox {
+        formation_switch: Some(("4-3-3".into(), 120)),
+        ..Default::default()
+    };
+    behaviours::run(
+        &situation(100, Phase::PlayOn, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        inbox,
+    );
+    assert_eq!(st.formation.name, "4-4-2");
+    behaviours::run(
+        &situation(119, Phase::PlayOn, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert_eq!(st.formation.name, "4-4-2");
+    behaviours::run(
+        &situation(120, Phase::PlayOn, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert_eq!(st.formation.name, "4-3-3");
+    assert_eq!(st.formation.source, FormationSource::Coach);
+    // An unknown formation is ignored.
+    let inbox = Inbox {
+        formation_switch: Some(("1-1-8".into(), 130)),
+        ..Default::default()
+    };
+    behaviours::run(
+        &situation(130, Phase::PlayOn, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        inbox,
+    );
+    assert_eq!(st.formation.name, "4-3-3");
+}
+
+#[test]
+fn a_new_agreement_is_adopted_only_at_a_kick_off() {
+    let mut l = locker();
+    let mut st = InternalState::new(7, false, &l, false);
+    let b = Agreement::shipped("attacking").unwrap().unwrap();
+    let bv = b.version().to_string();
+    let inbox = Inbox {
+        agreement: Some(b),
+        ..Default::default()
+    };
+    behaviours::run(
+        &situation(1500, Phase::PlayOn, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        inbox,
+    );
+    assert_ne!(st.agreement_version, bv, "not during play");
+    behaviours::run(
+        &situation(3000, Phase::HalfTime, Point::new(0.0, 0.0)),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert_ne!(st.agreement_version, bv, "not at half time itself");
+    behaviours::run(
+        &situation(
+            3000,
+            Phase::TheirSetPiece(SetPlayKind::KickOff),
+            Point::new(0.0, 0.0),
+        ),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert_eq!(st.agreement_version, bv, "at the second-half kick-off");
+    assert_eq!(st.formation.name, l.current().initial_formation().name);
+}
+
+#[test]
+fn our_corner_gives_every_position_a_spot_and_the_kicker_an_action() {
+    let mut l = locker();
+    let corner = Phase::OurSetPiece(SetPlayKind::CornerKick);
+    let ball = Point::new(51.5, -33.0);
+    let mut kickers = 0;
+    for unum in 2..=11u8 {
+        let mut st = InternalState::new(unum, false, &l, false);
+        let mut sit = situation(400, corner, ball);
+        sit.my_unum = unum;
+        behaviours::run(&sit, &mut st, &mut l, Inbox::default());
+        let sp = st.set_play.expect("a set play during our corner");
+        assert!(sp.ours);
+        if sp.role.as_deref() == Some("kicker") {
+            kickers += 1;
+            assert!(
+                sp.location.distance(ball) < 2.0,
+                "the kicker stands at the ball: {:?}",
+                sp.location
+            );
+            assert!(!matches!(sp.action, SetPlayAction::Hold));
+        }
+    }
+    assert_eq!(kickers, 1);
+}
+
+#[test]
+fn their_free_kick_keeps_us_out_of_the_circle() {
+    let mut l = locker();
+    let ball = Point::new(-20.0, 5.0);
+    for unum in 2..=11u8 {
+        let mut st = InternalState::new(unum, false, &l, false);
+        let mut sit = situation(400, Phase::TheirSetPiece(SetPlayKind::FreeKick), ball);
+        sit.my_unum = unum;
+        behaviours::run(&sit, &mut st, &mut l, Inbox::default());
+        let sp = st.set_play.expect("their set play");
+        assert!(
+            sp.location.distance(ball) >= 9.15 - 1e-9,
+            "unum {unum} at {:?}",
+            sp.location
+        );
+    }
+}
+
+#[test]
+fn role_switch_when_far_from_home_near_another_position() {
+    let mut l = locker();
+    // Find a unit that allows switching in the default 4-4-2.
+    let a = l.current().clone();
+    let f = a.initial_formation();
+    let unit = f
+        .units
+        .iter()
+        .find(|u| u.position_switching)
+        .expect("a unit with position switching");
+    let roles: Vec<u8> = unit
+        .members
+        .iter()
+        .filter_map(|r| f.unum_of(r))
+        .filter(|&p| p != 1)
+        .collect();
+    // The two members whose homes are furthest apart.
+    let mut pairs = Vec::new();
+    for &x in &roles {
+        for &y in &roles {
+            if x != y {
+                pairs.push((
+                    f.position(x)
+                        .unwrap()
+                        .home
+                        .distance(f.position(y).unwrap().home),
+                    x,
+                    y,
+                ));
+            }
+        }
+    }
+    pairs.sort_by(|p, q| q.0.total_cmp(&p.0));
+    let (_, a_pos, b_pos) = pairs[0];
+    let mut st = InternalState::new(a_pos, false, &l, false);
+    let b_home = f.position(b_pos).unwrap().home;
+    let a_home = f.position(a_pos).unwrap().home;
+    let mut sit = situation(1000, Phase::PlayOn, b_home);
+    sit.my_unum = a_pos;
+    sit.me = b_home;
+    // The holder of b's position is far away, near my home.
+    sit.teammates.push(SeenPlayer {
+        unum: Some(b_pos),
+        pos: a_home,
+        confidence: 1.0,
+    });
+    // The rule only switches players who left their position by 15 m or more.
+    assert!(
+        a_home.distance(b_home) >= 20.0,
+        "the shipped unit's homes are far enough apart"
+    );
+    let out = behaviours::run(&sit, &mut st, &mut l, Inbox::default());
+    assert!(
+        out.contains(&Outgoing::RoleSwitch {
+            position: b_pos,
+            swap_with: Some(b_pos)
+        }),
+        "{out:?}"
+    );
+    assert_eq!(st.position_map.position_of(a_pos), b_pos);
+    assert_eq!(st.position_map.position_of(b_pos), a_pos);
+    assert!(st.position_map.is_bijection());
+}
+
+proptest! {
+    #[test]
+    fn the_position_map_is_always_a_bijection(swaps in proptest::collection::vec((0u8..14, 0u8..14), 0..40)) {
+        let mut m = PositionMap::default();
+        for (u, p) in swaps {
+            m.swap_into(u, p);
+            prop_assert!(m.is_bijection());
+            prop_assert_eq!(m.position_of(1), 1, "the goalie keeps position 1");
+        }
+    }
+}
