@@ -630,3 +630,55 @@ fn heterogeneous_types_are_rcssserver_s_for_the_seed() {
     assert!(close(t.effort_min, 0.560158, 5e-7));
     assert_eq!(w.player_types()[0].traits.player_decay, 0.4);
 }
+
+/// Every protocol fixture run drew its types from its own seed (player_param's
+/// random_seed): the core draws the same 17 types for each.
+#[test]
+fn heterogeneous_types_match_every_fixture_run() {
+    use bridge::ServerMessage;
+    use bridge::transcript::{self, Direction};
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/fixtures/rcssserver");
+    let mut runs = 0;
+    for name in [
+        "p19_single.player.txt",
+        "teams.alpha2.txt",
+        "goalie.goalie.txt",
+        "short_game.alpha1.txt",
+    ] {
+        let text = std::fs::read(dir.join(name)).unwrap();
+        let lines = transcript::parse(&text).unwrap();
+        let mut sp = None;
+        let mut pp = None;
+        let mut types = Vec::new();
+        for l in lines
+            .iter()
+            .filter(|l| l.direction == Direction::FromServer)
+            .take(40)
+        {
+            match ServerMessage::decode(&l.payload).map(|d| d.message) {
+                Ok(ServerMessage::ServerParam(p)) => sp = Some(*p),
+                Ok(ServerMessage::PlayerParam(p)) => pp = Some(*p),
+                Ok(ServerMessage::PlayerType(t)) => types.push(*t),
+                _ => {}
+            }
+        }
+        let (sp, pp) = (sp.unwrap(), pp.unwrap());
+        assert!(pp.random_seed >= 0, "{name}");
+        let ours = server::sim::hetero::generate(&sp, &pp, pp.random_seed);
+        assert_eq!(types.len(), ours.len(), "{name}");
+        for (t, o) in types.iter().zip(&ours) {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            t.traits.write_fields(&mut a, 19);
+            o.traits.write_fields(&mut b, 19);
+            assert_eq!(
+                String::from_utf8_lossy(&a),
+                String::from_utf8_lossy(&b),
+                "{name} type {}",
+                t.id
+            );
+        }
+        runs += 1;
+    }
+    assert_eq!(runs, 4);
+}
