@@ -235,3 +235,44 @@ fn nonsense_numbers_are_clamped_not_fatal() {
         assert!(world.ball().pos().is_finite() && world.ball().vel().is_finite());
     }
 }
+
+#[test]
+fn a_whole_auto_mode_match_runs_to_the_end() {
+    // two halves, extra time and penalties if drawn: it must end (or keep shooting
+    // penalties) without the core stalling in a stoppage
+    let mut params = Params::default();
+    params.server.auto_mode = true;
+    params.server.half_time = 30; // 300 cycles
+    params.server.extra_half_time = 10; // 100 cycles
+    let mut rng = SimRng::seed_from_u64(11);
+    let mut world = World::new(params, &mut rng);
+    let mut ids = Vec::new();
+    for team in ["Alpha", "Beta"] {
+        for i in 0..11 {
+            ids.push(world.add_player(team, 19.0, i == 0).unwrap());
+        }
+    }
+    let mut cmd_rng = SimRng::seed_from_u64(12);
+    let mut modes = std::collections::BTreeSet::new();
+    let mut game_over = false;
+    for _ in 0..4000 {
+        for (k, c) in commands(&mut cmd_rng, ids.len()) {
+            world.apply_player_command(ids[k], &c, &mut rng);
+        }
+        let events = world.step(&mut rng);
+        game_over |= events
+            .iter()
+            .any(|e| matches!(e, server::sim::Event::GameOver));
+        modes.insert(world.play_mode().as_str());
+    }
+    assert!(
+        modes.contains("play_on") && modes.contains("kick_off_l") && modes.contains("kick_off_r"),
+        "{modes:?}"
+    );
+    assert!(world.time() >= 600, "{}", world.time());
+    assert!(
+        game_over || modes.iter().any(|m| m.starts_with("penalty_")),
+        "{modes:?} at {}",
+        world.time()
+    );
+}
