@@ -338,3 +338,16 @@ mod tests {
         assert_eq!(problems[0], Problem::UnconditionalCase);
     }
 }
+
+/// A formation switch as the coach publishes it on the bus: the formation, the cycle
+/// from which it applies (players switch at that cycle, so the whole team changes at
+/// once), and the agreement it belongs to (a switch for another agreement is ignored).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FormationSwitch {
+    /// The formation's name, one of the agreement's.
+    pub formation: String,
+    /// The game cycle it takes effect.
+    pub effective_cycle: u32,
+    /// The version id of the agreement it belongs to.
+    pub agreement_version: String,
+}
