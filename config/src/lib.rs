@@ -67,4 +67,6 @@ pub use set_play::{
     SetPlayRole, SetPlays, Side,
 };
 pub use shipped::{default_agreement_path, shipped};
-pub use switch_rule::{CyclesRemaining, FormationSwitch, GoalDifference, SwitchCase, SwitchRule};
+pub use switch_rule::{
+    CyclesRemaining, FormationSwitch, GoalDifference, PlayerTelemetry, SwitchCase, SwitchRule,
+};

@@ -351,3 +351,20 @@ pub struct FormationSwitch {
     /// The version id of the agreement it belongs to.
     pub agreement_version: String,
 }
+
+/// What a player publishes on `telemetry` (the coach and `bus tap` read it): the
+/// agreement it adopted and its formation belief.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlayerTelemetry {
+    pub unum: u8,
+    /// The game cycle of this report.
+    pub cycle: u32,
+    /// The version id and content hash (hex) of the agreement in force.
+    pub agreement_version: String,
+    pub agreement_hash: String,
+    /// The formation belief: the formation and the cycle it was adopted.
+    pub formation: String,
+    pub formation_adopted_cycle: u32,
+    /// The formation position the player holds.
+    pub position: u8,
+}
