@@ -235,6 +235,14 @@ impl LockerRoom {
         self.pending.as_deref().map(Agreement::version)
     }
 
+    /// Make `agreement` the one in force at once: for a player that starts (or restarts)
+    /// and fetches the team's current agreement from the coach's queryable, so it joins
+    /// the team on the agreement the others already hold.
+    pub fn replace_now(&mut self, agreement: Agreement) -> bool {
+        self.pending = None;
+        matches!(self.slot.offer(Ok(agreement)), Ok(config::Offered::Adopted { .. }))
+    }
+
     /// Adopt the pending agreement (called at a kick-off). Returns whether one was adopted.
     pub(crate) fn adopt_pending(&mut self) -> bool {
         match self.pending.take() {
