@@ -1,46 +1,52 @@
 //! Replays the clients' side of the rcssserver fixtures against the embedded server
-//! over real loopback UDP (free ports everywhere), cycle by cycle in synch mode, and
-//! compares what comes back with what rcssserver sent:
-//! - the handshake: init reply, the `server_param` / `player_param` keys, 18
-//!   `player_type`s, `(ok synch_see)` for v18+;
+//! over real loopback UDP (free ports everywhere), cycle by cycle in synch mode, all
+//! connections of a run together, and compares what comes back with what rcssserver
+//! sent:
+//! - the handshake: init reply, the `server_param` / `player_param` / `player_type`
+//!   keys, 18 `player_type`s, `(ok synch_see)` for v18+;
 //! - every `ok` / `error` / `warning` string, in order;
-//! - one `sense_body` and one `(think)` per cycle, plus one per `(sense_body)` request;
-//! - which cycles carry a `see` (the visual timing) while the player stands still.
+//! - one `sense_body` per cycle (plus one per `(sense_body)` request);
+//! - which cycles carry a `see` (the visual timing) while nothing moves.
+//!
+//! Driving: each client's lines are cut into segments ending with its `(done)`. In a
+//! round every client that receives `(think)` waits for it, sends its segment's
+//! commands, then `(done)`; a client without thinks yet (a trainer or coach before
+//! `(eye on)`) sends its commands at once and its `(done)` after its first `(think)`.
 
 use std::net::{SocketAddr, UdpSocket};
 use std::time::Duration;
 
 use bridge::params::ServerParams;
-use bridge::transcript::{Direction, TranscriptLine, parse};
+use bridge::transcript::{Direction, parse};
 use server::net::{Server, ServerConfig};
 
-fn fixture(name: &str) -> Vec<TranscriptLine> {
-    let path = format!("{}/../../shared/fixtures/rcssserver/{name}", env!("CARGO_MANIFEST_DIR"));
-    parse(&std::fs::read(path).expect("fixture")).expect("transcript")
-}
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures/rcssserver");
 
 fn start(extra: &[&str]) -> (tokio::runtime::Runtime, Server) {
     let mut sp = ServerParams::default();
     let mut pp = bridge::PlayerParams::default();
-    for a in ["server::synch_mode=true", "server::auto_mode=false", "server::port=0", "server::coach_port=0", "server::olcoach_port=0"]
-        .iter()
-        .chain(extra)
+    for a in [
+        "server::synch_mode=true",
+        "server::auto_mode=false",
+        "server::port=0",
+        "server::coach_port=0",
+        "server::olcoach_port=0",
+    ]
+    .iter()
+    .chain(extra)
     {
         sp.apply_assignment(&mut pp, a).unwrap();
     }
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     let server = rt
-        .block_on(Server::bind(ServerConfig { server: sp, player: pp, seed: 1, ..ServerConfig::default() }))
+        .block_on(Server::bind(ServerConfig {
+            server: sp,
+            player: pp,
+            seed: 1,
+            ..ServerConfig::default()
+        }))
         .unwrap();
     (rt, server)
-}
-
-fn kind(payload: &[u8]) -> String {
-    let end = payload
-        .iter()
-        .position(|&b| b == b' ' || b == b')')
-        .unwrap_or(payload.len());
-    String::from_utf8_lossy(&payload[1.min(payload.len())..end]).into_owned()
 }
 
 fn is_reply(p: &[u8]) -> bool {
@@ -49,206 +55,428 @@ fn is_reply(p: &[u8]) -> bool {
 
 fn param_keys(p: &[u8]) -> Vec<String> {
     let s = String::from_utf8_lossy(p);
-    s.split('(').skip(2).filter_map(|t| t.split(' ').next().map(str::to_string)).collect()
+    s.split('(')
+        .skip(2)
+        .filter_map(|t| t.split(' ').next().map(str::to_string))
+        .collect()
 }
 
-/// What one client got, split at each `(think)`.
-#[derive(Debug, Default)]
+/// `(ok look T ...)` carries noisy positions: keep its time and object names.
+fn normalize_reply(r: &str) -> String {
+    if !r.starts_with("(ok look ") {
+        return r.to_string();
+    }
+    let time = r.split(' ').nth(2).unwrap_or("");
+    let names: Vec<&str> = r
+        .match_indices("((")
+        .map(|(i, _)| {
+            let end = r[i..].find(')').map(|e| i + e + 1).unwrap_or(r.len());
+            &r[i + 1..end]
+        })
+        .collect();
+    format!("(ok look {time} {})", names.join(" "))
+}
+
+/// What a client got: the handshake, then the messages between consecutive thinks.
+#[derive(Debug, Default, Clone)]
 struct Received {
     handshake: Vec<Vec<u8>>,
     windows: Vec<Vec<Vec<u8>>>,
 }
 
-fn recv_one(sock: &UdpSocket, compressed: bool) -> Option<Vec<u8>> {
-    let mut buf = vec![0u8; 65536];
-    let n = sock.recv(&mut buf).ok()?;
-    let mut d = buf[..n].to_vec();
-    if compressed && d.first() == Some(&0x78) {
-        d = bridge::compress::inflate(&d).ok()?;
+impl Received {
+    fn push(&mut self, m: Vec<u8>) {
+        if m == b"(think)" {
+            self.windows.push(Vec::new());
+        } else if let Some(w) = self.windows.last_mut() {
+            w.push(m);
+        } else {
+            self.handshake.push(m);
+        }
     }
-    while d.last() == Some(&0) {
-        d.pop();
+    fn replies(&self) -> Vec<String> {
+        self.handshake
+            .iter()
+            .chain(self.windows.iter().flatten())
+            .filter(|m| is_reply(m))
+            .map(|m| normalize_reply(&String::from_utf8_lossy(m)))
+            .collect()
     }
-    Some(d)
+    fn count_in(&self, n: usize, prefix: &[u8]) -> Vec<usize> {
+        self.windows
+            .iter()
+            .take(n)
+            .map(|w| w.iter().filter(|m| m.starts_with(prefix)).count())
+            .collect()
+    }
 }
 
-/// Replay one player transcript alone. Returns what we got and the fixture's view.
-fn replay_player(file: &str, extra: &[&str]) -> (Received, Received) {
-    let lines = fixture(file);
-    let (_rt, server) = start(extra);
-    let (port, _, _) = server.ports();
-    let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
-    sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
-    let sent: Vec<&TranscriptLine> = lines.iter().filter(|l| l.direction == Direction::ToServer).collect();
-    // Expected, split the same way.
-    let mut expected = Received::default();
-    let mut in_hs = true;
-    for l in &lines {
-        if l.direction != Direction::FromServer {
-            continue;
-        }
-        if l.payload == b"(think)" {
-            in_hs = false;
-            expected.windows.push(Vec::new());
-            continue;
-        }
-        if in_hs {
-            expected.handshake.push(l.payload.clone());
-        } else if let Some(w) = expected.windows.last_mut() {
-            w.push(l.payload.clone());
+struct Segment {
+    cmds: Vec<(Vec<u8>, bool)>,
+    done: bool,
+}
+
+struct Client {
+    name: String,
+    port: u16,
+    sock: UdpSocket,
+    init: Vec<u8>,
+    segments: std::vec::IntoIter<Segment>,
+    expected: Received,
+    got: Received,
+    think_mode: bool,
+    pending_done: bool,
+    compressed: bool,
+    finished: bool,
+}
+
+fn load(file: &str) -> (Vec<u8>, u16, Vec<Segment>, Received) {
+    let path = format!("{DIR}/{file}");
+    let raw = std::fs::read(&path).expect("fixture");
+    let lines = parse(&raw).unwrap();
+    let text = String::from_utf8_lossy(&raw);
+    let mut no_nul = Vec::new();
+    let mut next = false;
+    for l in text.lines() {
+        if l.starts_with("# next datagram sent WITHOUT trailing NUL") {
+            next = true;
+        } else if l.starts_with("> ") {
+            no_nul.push(std::mem::take(&mut next));
         }
     }
-    // The handshake.
-    let init = &sent[0].payload;
-    let mut dg = init.clone();
-    dg.push(0);
-    sock.send_to(&dg, SocketAddr::from(([127, 0, 0, 1], port))).unwrap();
-    let mut got = Received::default();
-    let mut compressed = false;
-    let mut peer = None;
-    let mut buf = vec![0u8; 65536];
-    loop {
-        let (n, from) = sock.recv_from(&mut buf).expect("handshake reply");
-        peer = peer.or(Some(from));
+    let mut expected = Received::default();
+    let mut sent = Vec::new();
+    for l in &lines {
+        match l.direction {
+            Direction::FromServer => expected.push(l.payload.clone()),
+            Direction::ToServer => sent.push(l.payload.clone()),
+        }
+    }
+    let port = lines[0].port;
+    let init = sent[0].clone();
+    let mut segments = Vec::new();
+    let mut cur = Vec::new();
+    for (k, p) in sent.into_iter().enumerate().skip(1) {
+        if p == b"(done)" {
+            segments.push(Segment {
+                cmds: std::mem::take(&mut cur),
+                done: true,
+            });
+        } else {
+            cur.push((p, no_nul[k]));
+        }
+    }
+    if !cur.is_empty() {
+        segments.push(Segment { cmds: cur, done: false });
+    }
+    (init, port, segments, expected)
+}
+
+impl Client {
+    fn recv(&mut self) -> Option<Vec<u8>> {
+        let mut buf = vec![0u8; 65536];
+        let n = self.sock.recv(&mut buf).ok()?;
         let mut d = buf[..n].to_vec();
+        if self.compressed && d.first() == Some(&0x78) {
+            d = bridge::compress::inflate(&d).ok()?;
+        }
         while d.last() == Some(&0) {
             d.pop();
         }
-        if d == b"(think)" {
+        Some(d)
+    }
+
+    fn send(&mut self, payload: &[u8], no_nul: bool) {
+        let mut d = payload.to_vec();
+        if !no_nul {
+            d.push(0);
+        }
+        if self.compressed {
+            d = bridge::compress::deflate(&d, 6);
+        }
+        self.sock.send(&d).unwrap();
+        let s = String::from_utf8_lossy(payload).into_owned();
+        if s == "(eye on)" {
+            self.think_mode = true;
+        } else if s == "(eye off)" {
+            self.think_mode = self.port == 6000;
+        }
+        if let Some(level) = s
+            .strip_prefix("(compression ")
+            .and_then(|s| s.trim_end_matches(')').parse::<i32>().ok())
+        {
+            // The reply to (compression N) is plain, to (compression -1) compressed.
+            if (1..=9).contains(&level) {
+                if let Some(m) = self.recv() {
+                    self.got.push(m);
+                }
+                self.compressed = true;
+            } else if level <= 0 {
+                if let Some(m) = self.recv() {
+                    self.got.push(m);
+                }
+                self.compressed = false;
+            }
+        }
+    }
+
+    /// Read until the next (think).
+    fn wait_think(&mut self) -> bool {
+        while let Some(m) = self.recv() {
+            let think = m == b"(think)";
+            self.got.push(m);
+            if think {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Read what is there without waiting for a think.
+    fn drain(&mut self) {
+        self.sock.set_read_timeout(Some(Duration::from_millis(30))).unwrap();
+        while let Some(m) = self.recv() {
+            self.got.push(m);
+        }
+        self.sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+    }
+}
+
+/// Replay `files` (in connection order; `None` is a silent player that only answers
+/// `(done)`, given by its init line) and return (name, got, expected) per file.
+fn replay(files: &[Result<&str, &str>], extra: &[&str]) -> Vec<(String, Received, Received)> {
+    let (rt, server) = start(extra);
+    let (pp, tp, cp) = server.ports();
+    let mut clients = Vec::new();
+    for f in files {
+        let (name, init, port, segments, expected) = match f {
+            Ok(file) => {
+                let (init, port, segments, expected) = load(file);
+                (file.to_string(), init, port, segments, expected)
+            }
+            Err(init) => {
+                // A silent player; the non-goalies kick whenever they can (the
+                // unrecorded Alpha 3 took the kick-off in the teams run).
+                let kick = !init.contains("goalie");
+                let segs = (0..2000)
+                    .map(|_| Segment {
+                        cmds: if kick { vec![(b"(kick 20 0)".to_vec(), false)] } else { Vec::new() },
+                        done: true,
+                    })
+                    .collect();
+                (init.to_string(), init.as_bytes().to_vec(), 6000, segs, Received::default())
+            }
+        };
+        let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
+        sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+        let to = match port {
+            6000 => pp,
+            6001 => tp,
+            _ => cp,
+        };
+        let mut d = init.clone();
+        d.push(0);
+        sock.send_to(&d, SocketAddr::from(([127, 0, 0, 1], to))).unwrap();
+        let mut buf = vec![0u8; 65536];
+        let (n, from) = sock.recv_from(&mut buf).expect("init reply");
+        sock.connect(from).unwrap();
+        let mut c = Client {
+            name,
+            port,
+            sock,
+            init,
+            segments: segments.into_iter(),
+            expected,
+            got: Received::default(),
+            think_mode: port == 6000,
+            pending_done: false,
+            compressed: false,
+            finished: false,
+        };
+        let mut first = buf[..n].to_vec();
+        while first.last() == Some(&0) {
+            first.pop();
+        }
+        c.got.push(first);
+        if !c.think_mode {
+            c.drain();
+        }
+        clients.push(c);
+    }
+    // A round: every client that gets (think) waits for it; then every client sends
+    // its segment's commands; then the (done)s (the recorder's own order).
+    for _round in 0..3000 {
+        if clients.iter().filter(|c| c.name.ends_with(".txt")).all(|c| c.finished) {
             break;
         }
-        got.handshake.push(d);
-    }
-    sock.connect(peer.unwrap()).unwrap();
-    // Segments: commands up to each (done).
-    let mut segment: Vec<Vec<u8>> = Vec::new();
-    let mut window: Vec<Vec<u8>> = Vec::new();
-    let mut idx = 1;
-    let mut no_nul_next = false;
-    let raw = std::fs::read_to_string(format!("{}/../../shared/fixtures/rcssserver/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    let unterminated: Vec<bool> = {
-        let mut v = Vec::new();
-        for line in raw.lines() {
-            if line.starts_with("# next datagram sent WITHOUT trailing NUL") {
-                no_nul_next = true;
-            } else if line.starts_with("> ") {
-                v.push(std::mem::take(&mut no_nul_next));
+        let mut acting = vec![false; clients.len()];
+        for (k, c) in clients.iter_mut().enumerate() {
+            if c.finished {
+                continue;
+            }
+            acting[k] = c.think_mode;
+            if c.think_mode && !c.wait_think() {
+                c.finished = true;
             }
         }
-        v
-    };
-    while idx < sent.len() {
-        segment.clear();
-        while idx < sent.len() {
-            let p = sent[idx].payload.clone();
-            let no_nul = unterminated[idx];
-            idx += 1;
-            let done = p == b"(done)";
-            segment.push(p.clone());
-            let mut d = p;
-            if !no_nul {
-                d.push(0);
+        let mut dones = Vec::new();
+        for (k, c) in clients.iter_mut().enumerate() {
+            if c.finished {
+                continue;
             }
-            if compressed {
-                d = bridge::compress::deflate(&d, 6);
+            if c.pending_done {
+                c.pending_done = false;
+                dones.push(k);
+                continue;
             }
-            sock.send(&d).unwrap();
-            if let Some(level) = std::str::from_utf8(&segment[segment.len() - 1]).ok().and_then(|s| s.strip_prefix("(compression ")).and_then(|s| s.trim_end_matches(')').parse::<i32>().ok()) {
-                if (1..=9).contains(&level) {
-                    // The reply comes uncompressed; everything after it is compressed.
-                    window.push(recv_one(&sock, false).unwrap());
-                    compressed = true;
-                } else if level <= 0 {
-                    window.push(recv_one(&sock, true).unwrap());
-                    compressed = false;
+            let Some(seg) = c.segments.next() else {
+                c.finished = true;
+                continue;
+            };
+            for (p, no_nul) in &seg.cmds {
+                c.send(p, *no_nul);
+            }
+            if seg.done {
+                if acting[k] || !c.think_mode {
+                    dones.push(k);
+                } else {
+                    c.pending_done = true;
                 }
             }
-            if done {
-                break;
+            if seg.cmds.iter().any(|(p, _)| p == b"(bye)") {
+                c.finished = true;
             }
         }
-        // Everything up to the next (think).
-        loop {
-            let Some(d) = recv_one(&sock, compressed) else { break };
-            if d == b"(think)" {
-                got.windows.push(std::mem::take(&mut window));
-                break;
-            }
-            window.push(d);
+        for k in dones {
+            clients[k].send(b"(done)", false);
         }
-        if segment.iter().any(|s| s == b"(bye)") {
-            break;
+        for c in clients.iter_mut().filter(|c| !c.think_mode && !c.finished) {
+            c.drain();
         }
     }
-    let _ = _rt.block_on(server.stop());
-    (got, expected)
-}
-
-fn check_handshake(got: &Received, expected: &Received) {
-    assert_eq!(kind(&got.handshake[0]), "init");
-    assert_eq!(got.handshake[0], expected.handshake[0], "init reply");
-    assert_eq!(param_keys(&got.handshake[1]), param_keys(&expected.handshake[1]), "server_param keys");
-    assert_eq!(param_keys(&got.handshake[2]), param_keys(&expected.handshake[2]), "player_param keys");
-    let types = |r: &Received| r.handshake.iter().filter(|m| m.starts_with(b"(player_type ")).count();
-    assert_eq!(types(got), types(expected));
-    let firsts = |r: &Received| r.handshake.iter().filter(|m| m.starts_with(b"(player_type ")).map(|m| param_keys(m)).next();
-    assert_eq!(firsts(got), firsts(expected), "player_type keys");
-    let tail = |r: &Received| r.handshake.iter().filter(|m| is_reply(m)).cloned().collect::<Vec<_>>();
-    assert_eq!(tail(got), tail(expected), "replies in the handshake");
-}
-
-/// The replies the player's own commands cause (trainer-caused play-mode effects are
-/// absent when the player is replayed alone, so only replies are compared).
-fn replies(r: &Received) -> Vec<String> {
-    r.windows
-        .iter()
-        .flatten()
-        .filter(|m| is_reply(m))
-        .map(|m| String::from_utf8_lossy(m).into_owned())
+    for c in clients.iter_mut() {
+        c.drain();
+    }
+    let _ = rt.block_on(server.stop());
+    let _ = clients.iter().map(|c| &c.init).count();
+    clients
+        .into_iter()
+        .filter(|c| c.name.ends_with(".txt"))
+        .map(|c| (c.name, c.got, c.expected))
         .collect()
 }
 
-fn sees_per_window(r: &Received, n: usize) -> Vec<usize> {
-    r.windows.iter().take(n).map(|w| w.iter().filter(|m| m.starts_with(b"(see ")).count()).collect()
+fn check_handshake(name: &str, got: &Received, expected: &Received) {
+    assert_eq!(got.handshake[0], expected.handshake[0], "{name}: init reply");
+    for k in 1..3 {
+        assert_eq!(
+            param_keys(&got.handshake[k]),
+            param_keys(&expected.handshake[k]),
+            "{name}: param keys of message {k}"
+        );
+    }
+    let types = |r: &Received| {
+        r.handshake
+            .iter()
+            .filter(|m| m.starts_with(b"(player_type "))
+            .map(|m| param_keys(m))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(types(got), types(expected), "{name}: player_type keys");
 }
 
-#[test]
-fn p19_player_replay() {
-    let (got, expected) = replay_player("p19_single.player.txt", &["server::coach_w_referee=true"]);
-    check_handshake(&got, &expected);
-    let (g, e) = (replies(&got), replies(&expected));
-    // rcssserver's replies that depend on the trainer (kick-off etc.) are absent here;
-    // every reply of ours is one of rcssserver's, in the same order.
-    let mut it = e.iter();
-    for r in &g {
-        assert!(it.any(|x| x == r), "unexpected or out-of-order reply {r}; ours {g:?}");
-    }
-    assert!(g.len() + 2 >= e.len(), "ours {g:?}\ntheirs {e:?}");
-    // Before kick-off the player only turns and changes view: see timing must match.
-    assert_eq!(sees_per_window(&got, 30), sees_per_window(&expected, 30));
-    for (w, ew) in got.windows.iter().zip(&expected.windows).take(60) {
-        let sb = |w: &Vec<Vec<u8>>| w.iter().filter(|m| m.starts_with(b"(sense_body ")).count();
-        assert_eq!(sb(w), sb(ew));
-    }
-}
-
-#[test]
-fn p15_player_replay() {
-    let (got, expected) = replay_player("p15_single.player.txt", &["server::coach_w_referee=true"]);
-    check_handshake(&got, &expected);
-    // The rcssserver quarter-step visual timing of a v15 player without synch_see,
-    // through wide/narrow/normal view changes and the switch to synch_see.
-    assert_eq!(sees_per_window(&got, 40), sees_per_window(&expected, 40));
-    let (g, e) = (replies(&got), replies(&expected));
-    let mut it = e.iter();
-    for r in &g {
-        assert!(it.any(|x| x == r), "unexpected or out-of-order reply {r}; ours {g:?}");
+fn report(runs: &[(String, Received, Received)]) {
+    for (name, got, exp) in runs {
+        eprintln!(
+            "{name}: windows ours {} theirs {}; replies ours {} theirs {}",
+            got.windows.len(),
+            exp.windows.len(),
+            got.replies().len(),
+            exp.replies().len()
+        );
     }
 }
 
 #[test]
-fn compression_player_replay() {
-    let (got, expected) = replay_player("compression.player.txt", &[]);
-    check_handshake(&got, &expected);
-    assert_eq!(replies(&got), replies(&expected));
+fn p19_player_and_trainer() {
+    let runs = replay(
+        &[Ok("p19_single.player.txt"), Ok("p19_single.trainer.txt")],
+        &["server::coach_w_referee=true"],
+    );
+    report(&runs);
+    for (name, got, exp) in &runs {
+        check_handshake(name, got, exp);
+        assert_eq!(got.replies(), exp.replies(), "{name}");
+    }
+    let (_, got, exp) = &runs[0];
+    assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
+    assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+    assert_eq!(got.count_in(190, b"(hear "), exp.count_in(190, b"(hear "));
+}
+
+#[test]
+fn p15_player_and_trainer() {
+    // The p15 run used the same trainer script as p19 (its trainer was not recorded):
+    // replay p19's trainer next to the v15 player.
+    let runs = replay(
+        &[Ok("p15_single.player.txt"), Ok("p19_single.trainer.txt")],
+        &["server::coach_w_referee=true"],
+    );
+    report(&runs);
+    let (name, got, exp) = &runs[0];
+    check_handshake(name, got, exp);
+    assert_eq!(got.replies(), exp.replies(), "{name}");
+    let (_, got, exp) = &runs[0];
+    // rcssserver's quarter-step visual timing for a v15 player without synch_see,
+    // through wide/narrow/normal changes and the switch to synch_see.
+    assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
+    assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+}
+
+#[test]
+fn compression_player() {
+    let runs = replay(&[Ok("compression.player.txt")], &[]);
+    report(&runs);
+    let (name, got, exp) = &runs[0];
+    check_handshake(name, got, exp);
+    assert_eq!(got.replies(), exp.replies());
+    assert_eq!(got.count_in(200, b"(sense_body "), exp.count_in(200, b"(sense_body "));
+}
+
+#[test]
+fn goalie_run() {
+    let runs = replay(
+        &[Ok("goalie.goalie.txt"), Ok("goalie.beta_player.txt"), Ok("goalie.trainer.txt")],
+        &["server::coach_w_referee=true"],
+    );
+    report(&runs);
+    for (name, got, exp) in &runs {
+        check_handshake(name, got, exp);
+        assert_eq!(got.replies(), exp.replies(), "{name}");
+    }
+}
+
+#[test]
+fn teams_run() {
+    // Alpha 1, Alpha 3, Beta 1 and Beta 3 were not recorded: they answer (done), and
+    // the field players kick when the ball is in reach.
+    let runs = replay(
+        &[
+            Err("(init Alpha (version 19) (goalie))"),
+            Ok("teams.alpha2.txt"),
+            Err("(init Alpha (version 19))"),
+            Err("(init Beta (version 19) (goalie))"),
+            Ok("teams.beta2.txt"),
+            Err("(init Beta (version 19))"),
+            Ok("teams.trainer.txt"),
+            Ok("teams.coach_alpha.txt"),
+            Ok("teams.coach_beta.txt"),
+        ],
+        &["server::coach_w_referee=true"],
+    );
+    report(&runs);
+    for (name, got, exp) in &runs {
+        check_handshake(name, got, exp);
+        assert_eq!(got.replies(), exp.replies(), "{name}");
+    }
 }

@@ -63,7 +63,9 @@ pub trait Engine: Send {
         cmd: &PlayerCommand,
     ) -> Option<ServerMessage>;
     fn trainer_command(&mut self, cmd: &TrainerCommand) -> Option<ServerMessage>;
-    fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Option<ServerMessage>;
+    /// An online coach command; the replies rcssserver sends (one per substitution
+    /// of a `change_player_types`).
+    fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Vec<ServerMessage>;
     /// One simulation cycle.
     fn step(&mut self);
     fn drain_events(&mut self, out: &mut Vec<EngineEvent>);

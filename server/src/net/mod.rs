@@ -4,8 +4,9 @@
 //! Module map:
 //! - [`bench`]: the 22-player + 2-coach loopback benchmark.
 //! - [`engine`]: the [`engine::Engine`] trait, the calls made on the simulation core.
-//! - [`standin`]: a small world behind that trait, used until `server::sim::World`
-//!   is wired in.
+//! - [`sim_engine`]: the trait over the real core, `server::sim::World` (the default).
+//! - [`standin`]: a small kinematic world behind the same trait, for tests that need no
+//!   physics.
 //! - [`session`]: the sans-io protocol layer (handshakes, replies, timer, percepts out).
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
@@ -14,6 +15,7 @@ pub mod bench;
 pub mod engine;
 pub mod server;
 pub mod session;
+pub mod sim_engine;
 pub mod standin;
 
 pub use server::{MatchResult, Server, ServerConfig};

@@ -23,7 +23,7 @@ use super::engine::Engine;
 use super::session::{
     Advance, MAX_DATAGRAM, Port, Session, SessionConfig, Stats, THINK_TIMEOUT_MS,
 };
-use super::standin::StandIn;
+use super::sim_engine::SimEngine;
 
 /// How to run the server.
 #[derive(Debug, Clone)]
@@ -109,9 +109,12 @@ pub fn thread_cpu_time() -> Duration {
 
 impl Server {
     /// Bind the three well-known ports (`server::port`, `coach_port`, `olcoach_port`;
-    /// 0 picks a free port) and start the server on the stand-in engine.
+    /// 0 picks a free port) and start the server on the simulation core
+    /// ([`SimEngine`]). Parameters the core refuses (NaN, infinities) are an
+    /// `InvalidInput` error.
     pub async fn bind(config: ServerConfig) -> io::Result<Server> {
-        let engine = StandIn::new(config.server.clone(), config.player.clone());
+        let engine = SimEngine::new(config.server.clone(), config.player.clone(), config.seed)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))?;
         Self::bind_with(config, engine).await
     }
 
@@ -285,10 +288,10 @@ impl Shell {
     fn flush<E: Engine>(&mut self, s: &mut Session<E>) {
         self.grow(s);
         while let Some((port, to, bytes)) = s.poll_transmit() {
-            if let Some(sock) = self.socket(port) {
-                if sock.send_to(bytes, to).is_err() {
-                    self.send_errors += 1;
-                }
+            if let Some(sock) = self.socket(port)
+                && sock.send_to(bytes, to).is_err()
+            {
+                self.send_errors += 1;
             }
         }
     }

@@ -572,7 +572,8 @@ impl<E: Engine> Session<E> {
             }
             PlayerCommand::SynchSee => {
                 self.clients[i].synch_see = true;
-                self.send(i, &ServerMessage::Ok(OkReply::SynchSee));
+                let r = self.engine.player_command(side, unum, cmd);
+                self.send(i, &r.unwrap_or(ServerMessage::Ok(OkReply::SynchSee)));
             }
             PlayerCommand::GaussianSee => {
                 self.clients[i].gaussian = true;
@@ -641,6 +642,7 @@ impl<E: Engine> Session<E> {
                 }
             }
             PlayerCommand::Bye => {
+                let _ = self.engine.player_command(side, unum, cmd);
                 self.engine.disconnect_player(side, unum);
                 self.clients[i].alive = false;
             }
@@ -844,7 +846,7 @@ impl<E: Engine> Session<E> {
                     }
                 }
                 other => {
-                    if let Some(r) = self.engine.coach_command(side, other) {
+                    for r in self.engine.coach_command(side, other) {
                         self.send(i, &r);
                     }
                 }

@@ -205,7 +205,7 @@ impl StandIn {
             && self.mode_timer >= self.sp.kick_off_wait.max(0) as u32
             && self.half > 1
         {
-            let side = if self.half % 2 == 0 {
+            let side = if self.half.is_multiple_of(2) {
                 Side::Right
             } else {
                 Side::Left
@@ -453,7 +453,7 @@ impl Engine for StandIn {
                         if p.arm_movable == 0 {
                             p.arm_target = Some(
                                 p.pos
-                                    .add(Vec2::polar(*dist, p.body + p.neck + deg2rad(*dir))),
+                                    .plus(Vec2::polar(*dist, p.body + p.neck + deg2rad(*dir))),
                             );
                             p.arm_expires = sp.point_to_duration.max(0) as u32;
                             p.arm_movable = sp.point_to_ban.max(0) as u32;
@@ -579,42 +579,41 @@ impl Engine for StandIn {
         }
     }
 
-    fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Option<ServerMessage> {
+    fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Vec<ServerMessage> {
         let pairs: Vec<(u8, i32)> = match cmd {
             CoachCommand::ChangePlayerType { unum, type_id } => vec![(*unum, *type_id)],
             CoachCommand::ChangePlayerTypes(v) => v.clone(),
-            _ => return None,
+            _ => return Vec::new(),
         };
-        let mut reply = None;
+        let mut replies = Vec::new();
         for (unum, type_id) in pairs {
             if self.mode == PlayMode::PlayOn {
-                return Some(ServerMessage::Warning(Code::new("cannot_sub_while_playon")));
+                replies.push(ServerMessage::Warning(Code::new("cannot_sub_while_playon")));
+                continue;
             }
             if !(0..self.types.len() as i32).contains(&type_id) {
-                return Some(ServerMessage::Error(Code::new("out_of_range_player_type")));
+                replies.push(ServerMessage::Error(Code::new("out_of_range_player_type")));
+                continue;
             }
             let Some(p) = self.find(side, unum) else {
-                return Some(ServerMessage::Warning(Code::new("no_such_player")));
+                replies.push(ServerMessage::Warning(Code::new("no_such_player")));
+                continue;
             };
             p.type_id = type_id;
-            self.events.push(EngineEvent::PlayerTypeChanged {
-                side,
-                unum,
-                type_id,
-            });
-            reply = Some(ServerMessage::Ok(OkReply::ChangePlayerType {
+            self.events.push(EngineEvent::PlayerTypeChanged { side, unum, type_id });
+            replies.push(ServerMessage::Ok(OkReply::ChangePlayerType {
                 team: None,
                 unum,
                 type_id,
             }));
         }
-        reply
+        replies
     }
 
     fn step(&mut self) {
         let sp = self.sp.clone();
         for p in &mut self.players {
-            p.vel = p.vel.add(p.accel);
+            p.vel = p.vel.plus(p.accel);
             let s = p.vel.r();
             if s > sp.player_speed_max {
                 p.vel = Vec2::new(
@@ -622,7 +621,7 @@ impl Engine for StandIn {
                     p.vel.y * sp.player_speed_max / s,
                 );
             }
-            p.pos = p.pos.add(p.vel);
+            p.pos = p.pos.plus(p.vel);
             p.vel = Vec2::new(p.vel.x * sp.player_decay, p.vel.y * sp.player_decay);
             p.accel = Vec2::ZERO;
             p.body_done = false;
@@ -631,7 +630,7 @@ impl Engine for StandIn {
             p.arm_expires = p.arm_expires.saturating_sub(1);
             p.arm_movable = p.arm_movable.saturating_sub(1);
         }
-        self.ball.vel = self.ball.vel.add(self.ball_accel);
+        self.ball.vel = self.ball.vel.plus(self.ball_accel);
         let s = self.ball.vel.r();
         if s > sp.ball_speed_max && self.ball_accel != Vec2::ZERO {
             self.ball.vel = Vec2::new(
@@ -640,7 +639,7 @@ impl Engine for StandIn {
             );
         }
         self.ball_accel = Vec2::ZERO;
-        self.ball.pos = self.ball.pos.add(self.ball.vel);
+        self.ball.pos = self.ball.pos.plus(self.ball.vel);
         self.ball.vel = Vec2::new(
             self.ball.vel.x * sp.ball_decay,
             self.ball.vel.y * sp.ball_decay,
@@ -735,7 +734,7 @@ impl Engine for StandIn {
                 view_quality: p.view_quality,
                 focus_point: p
                     .pos
-                    .add(Vec2::polar(p.focus_dist, p.body + p.neck + p.focus_dir)),
+                    .plus(Vec2::polar(p.focus_dist, p.body + p.neck + p.focus_dir)),
             });
         }
     }
