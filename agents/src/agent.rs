@@ -1,0 +1,128 @@
+//! The team member agent: world state, internal state and the locker-room agreement,
+//! with the per-cycle order of the paper's architecture.
+//!
+//! Per cycle: percepts update the world state; teammates' messages update the world
+//! state and the internal behaviours' inbox; the internal behaviours update the
+//! internal state from (world, internal, agreement); the external behaviour chooses the
+//! commands from (world, internal) only.
+
+use config::{Agreement, Point};
+
+use crate::team::behaviours::{self, Inbox, Outgoing};
+use crate::team::external::{self, Decision};
+use crate::team::internal::{InternalState, LockerRoom};
+use crate::team::situation::{Phase, SeenPlayer, Situation};
+use crate::world::{ModeKind, Vec2, Who, WorldState};
+
+/// One agent.
+pub struct Agent {
+    pub world: WorldState,
+    pub internal: InternalState,
+    locker: LockerRoom,
+}
+
+impl Agent {
+    pub fn new(world: WorldState, agreement: Agreement, unum: u8, goalie: bool, rigid: bool) -> Self {
+        let locker = LockerRoom::new(agreement);
+        let internal = InternalState::new(unum, goalie, &locker, rigid);
+        Agent { world, internal, locker }
+    }
+
+    /// The locker room, for the runtime to hand agreements to (from the coach or a file).
+    pub fn locker_mut(&mut self) -> &mut LockerRoom {
+        &mut self.locker
+    }
+
+    pub fn locker(&self) -> &LockerRoom {
+        &self.locker
+    }
+
+    /// Run the internal behaviours, then the external behaviour.
+    pub fn decide(&mut self, inbox: Inbox) -> (Decision, Vec<Outgoing>) {
+        if let Some(u) = self.world.me().unum {
+            self.internal.unum = u;
+        }
+        let sit = situation(&self.world, &self.internal);
+        let outgoing = behaviours::run(&sit, &mut self.internal, &mut self.locker, inbox);
+        let decision = external::decide(&self.world, &self.internal);
+        (decision, outgoing)
+    }
+}
+
+fn point(v: Vec2) -> Point {
+    Point::new(v.x, v.y)
+}
+
+/// Distill the situation (our frame) from the world state.
+pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
+    let g = w.game();
+    let mode = g.mode();
+    let us = |who: Option<Who>| who == Some(Who::Us);
+    let kind = |k: ModeKind| -> Option<config::SetPlayKind> {
+        Some(match k {
+            ModeKind::KickOff => config::SetPlayKind::KickOff,
+            ModeKind::GoalKick => config::SetPlayKind::GoalKick,
+            ModeKind::CornerKick => config::SetPlayKind::CornerKick,
+            ModeKind::KickIn => config::SetPlayKind::KickIn,
+            ModeKind::FreeKick | ModeKind::IndirectFreeKick | ModeKind::Offside | ModeKind::Foul => {
+                config::SetPlayKind::FreeKick
+            }
+            _ => return None,
+        })
+    };
+    let phase = match mode.kind {
+        ModeKind::PlayOn => Phase::PlayOn,
+        ModeKind::BeforeKickOff => Phase::BeforeKickOff,
+        ModeKind::AfterGoal => Phase::AfterGoal { we_scored: us(mode.who) },
+        ModeKind::HalfOver => Phase::HalfTime,
+        ModeKind::TimeOver => Phase::TimeOver,
+        ModeKind::GoalieCatch => {
+            if us(mode.who) {
+                Phase::OurGoalieHasBall
+            } else {
+                Phase::TheirGoalieHasBall
+            }
+        }
+        k => match (kind(k), mode.who) {
+            // An offside or foul *by* a side gives the free kick to the other side; the
+            // world's `who` is the side the restart belongs to.
+            (Some(sk), Some(Who::Us)) => Phase::OurSetPiece(sk),
+            (Some(sk), Some(Who::Them)) => Phase::TheirSetPiece(sk),
+            _ => Phase::Other,
+        },
+    };
+    // rcssserver's half_time is in seconds: cycles = half_time * 1000 / simulator_step.
+    let sp = &w.params().server;
+    let half_cycles = u32::try_from(sp.half_time.max(0) as i64 * 1000 / i64::from(sp.simulator_step.max(1)))
+        .unwrap_or(3000);
+    let regulation = half_cycles.saturating_mul(2).max(1);
+    let teammates = w
+        .teammates()
+        .map(|t| SeenPlayer { unum: t.unum, pos: point(w.to_ours(t.pos.value)), confidence: t.confidence() })
+        .collect();
+    let opponents = w
+        .opponents()
+        .map(|t| SeenPlayer { unum: t.unum, pos: point(w.to_ours(t.pos.value)), confidence: t.confidence() })
+        .collect();
+    let table = w.interceptions();
+    let fastest_teammate = match (table.self_cycles, table.fastest_teammate) {
+        (Some(me), Some((u, c))) if c < me => Some((u, c)),
+        (Some(me), _) => w.me().unum.map(|u| (u, me)),
+        (None, other) => other,
+    };
+    Situation {
+        cycle: g.time,
+        cycles_remaining: regulation.saturating_sub(g.time),
+        goal_difference: g.our_score as i32 - g.their_score as i32,
+        phase,
+        ball: w.ball().map(|b| point(w.to_ours(b.pos.value))),
+        my_unum: st.unum,
+        me: point(w.to_ours(w.me().pos)),
+        teammates,
+        opponents,
+        fastest_teammate,
+        my_ball_cycles: table.self_cycles,
+        goalie: st.goalie,
+        offside_line: Some(w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x),
+    }
+}

@@ -1,0 +1,361 @@
+//! The player process: the rcssserver connection, the team bus, and the agent's cycle.
+//!
+//! Synch mode (rcssserver `synch_mode`): the agent acts on `(think)` and ends the cycle
+//! with `(done)`. Real-time mode: it acts on each `sense_body` (one per 100 ms cycle).
+//! The team bus is optional: without it the player plays on its loaded agreement and
+//! switches formations by the agreement's rule alone, as the paper's PTS domain allows.
+
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+
+use bridge::connection::{ConnectOptions, Connection, ConnectionError};
+use bridge::{PlayMode, ServerMessage};
+use bus::{BusOptions, Intent, Sender, SendContext, ShapingConfig, TeamBus, TeamKey, TeamMessage, TeamName, Transport};
+use config::{Agreement, FormationSwitch, MessageKind, PlayerTelemetry, ShapingParams};
+
+use crate::agent::Agent;
+use crate::team::behaviours::{Inbox, Outgoing};
+use crate::world::{Vec2, WorldConfig, WorldState};
+
+/// How the team talks during play.
+#[derive(Debug, Clone)]
+pub enum Comms {
+    /// No team communication at all.
+    None,
+    /// The zenoh team bus.
+    Bus(BusSetup),
+    /// rcssserver's own say/hear, 10 characters, rule-compliant.
+    Say(ShapingParams),
+}
+
+/// The team bus settings for one player.
+#[derive(Debug, Clone)]
+pub struct BusSetup {
+    pub config: bus::BusConfig,
+    pub key: TeamKey,
+    /// In-play shaping (the agreement's, refined by flags).
+    pub shaping: ShapingParams,
+    pub stoppages_are_sync_points: bool,
+    /// Seed for the receiver-side shaping draws.
+    pub seed: u64,
+}
+
+/// One player's options.
+#[derive(Debug, Clone)]
+pub struct PlayerOptions {
+    pub team: String,
+    pub goalie: bool,
+    pub server: SocketAddr,
+    /// rcssserver protocol version to ask for (15..=19).
+    pub version: u32,
+    pub agreement: Agreement,
+    pub rigid: bool,
+    /// Reconnect as this uniform number (after a crash) instead of a fresh init.
+    pub reconnect: Option<u8>,
+    pub comms: Comms,
+    /// Give up when the server is silent this long.
+    pub server_timeout: Duration,
+    /// Print `CONNECTED team=T unum=N side=S` on stdout once connected (a supervisor
+    /// starting players in order waits for it, as a base team's `start.sh` sleeps).
+    pub announce: bool,
+}
+
+/// Why the player stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlayerExit {
+    pub unum: Option<u8>,
+    pub cycles: u32,
+    pub reason: ExitReason,
+    /// Per-decision CPU-ish time (wall time from the percept that triggered the decision
+    /// to the commands sent), microseconds, for the decision-time benchmark.
+    pub decision_us: Vec<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ExitReason {
+    /// The match ended (time_over).
+    GameOver,
+    /// The server went silent.
+    ServerGone,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlayerError {
+    #[error("connection: {0}")]
+    Connection(#[from] ConnectionError),
+    #[error("team bus: {0}")]
+    Bus(#[from] bus::BusError),
+    #[error("bad team name for the bus: {0}")]
+    TeamName(String),
+}
+
+/// Team messages to send at most this often (cycles), besides the ones the internal
+/// behaviours ask for.
+const BALL_REPORT_PERIOD: u32 = 6;
+const TELEMETRY_PERIOD: u32 = 10;
+
+struct Comm {
+    bus: Option<TeamBus>,
+    say: Option<bus::SayTransport>,
+    last_intent: Option<(bool, u32)>,
+    last_ball_report: u32,
+    last_telemetry: Option<(u32, String, String)>,
+}
+
+/// Run one player until the match ends or the server goes away.
+pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
+    let copts = ConnectOptions::default();
+    let (mut conn, init) = match opts.reconnect {
+        Some(unum) => Connection::reconnect_player(opts.server, &opts.team, unum, copts).await?,
+        None => Connection::player(opts.server, &opts.team, opts.version, opts.goalie, copts).await?,
+    };
+    let unum = init.unum.unwrap_or(1);
+    tracing::info!(team = %opts.team, unum, side = ?init.side, "connected");
+    if opts.announce {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(out, "CONNECTED team={} unum={unum} side={}", opts.team, init.side.as_str());
+        let _ = out.flush();
+    }
+    let mut world = WorldState::new(WorldConfig { team_name: opts.team.clone(), goalie: opts.goalie });
+    world.handle_init(init.side, unum, init.play_mode);
+    let mut agent = Agent::new(world, opts.agreement.clone(), unum, opts.goalie, opts.rigid);
+
+    let mut comm = Comm { bus: None, say: None, last_intent: None, last_ball_report: 0, last_telemetry: None };
+    match &opts.comms {
+        Comms::None => {}
+        Comms::Say(shaping) => {
+            let cfg = ShapingConfig::from_params(shaping).map_err(bus::BusError::from)?;
+            let me = bus::Unum::new(unum)?;
+            comm.say = Some(bus::SayTransport::new(me, cfg));
+        }
+        Comms::Bus(setup) => {
+            let team = TeamName::new(&opts.team).map_err(|e| PlayerError::TeamName(e.to_string()))?;
+            let cfg = ShapingConfig::from_params(&setup.shaping)
+                .map_err(bus::BusError::from)?
+                .with_seed(setup.seed ^ u64::from(unum))
+                .with_stoppages_as_sync_points(setup.stoppages_are_sync_points);
+            let me = Sender::Player(bus::Unum::new(unum)?);
+            let bus = TeamBus::open(&setup.config, team, me, setup.key.clone(), BusOptions::new(cfg)).await?;
+            // A late or restarted player asks the coach for the team's agreement at once.
+            if let Ok(Some(r)) = bus.fetch_agreement(Duration::from_millis(300)).await {
+                match r.decode::<Agreement>() {
+                    Ok(a) => {
+                        let v = a.version().to_string();
+                        if agent.locker_mut().replace_now(a) {
+                            tracing::info!(version = %v, "took the team's agreement from the coach");
+                            agent.internal = crate::team::internal::InternalState::new(unum, opts.goalie, agent.locker(), opts.rigid);
+                        }
+                    }
+                    Err(e) => tracing::warn!(error = %e, "the coach's agreement did not decode"),
+                }
+            }
+            comm.bus = Some(bus);
+        }
+    }
+
+    let mut synch = false;
+    let mut decision_us = Vec::with_capacity(8000);
+    let mut last_heard = Instant::now();
+    loop {
+        let msg = match conn.recv_within(Duration::from_millis(500)).await {
+            Ok(m) => m,
+            Err(ConnectionError::Timeout { .. }) => {
+                if last_heard.elapsed() > opts.server_timeout {
+                    tracing::warn!("the server is silent; leaving");
+                    return Ok(finish(&agent, ExitReason::ServerGone, decision_us));
+                }
+                continue;
+            }
+            Err(ConnectionError::Decode(e)) => {
+                tracing::warn!(error = %e, "undecodable datagram from the server, skipped");
+                continue;
+            }
+            Err(e) => return Err(e.into()),
+        };
+        let received = Instant::now();
+        last_heard = received;
+        if let ServerMessage::ServerParam(p) = &msg {
+            synch = p.synch_mode;
+        }
+        if let ServerMessage::Hear { time, heard: bridge::server_msg::Heard::Teammate { unum: from, msg: text, .. } } = &msg
+            && let Some(say) = comm.say.as_mut()
+            && let Ok(from) = bus::Unum::new(*from)
+        {
+            say.handle_hear(*time, from, text, None);
+        }
+        agent.world.handle_message(&msg);
+        let act = match &msg {
+            ServerMessage::Think => true,
+            ServerMessage::SenseBody(_) => !synch,
+            _ => false,
+        };
+        if agent.world.game().play_mode == PlayMode::TimeOver {
+            if synch && matches!(msg, ServerMessage::Think) {
+                let _ = conn.done().await;
+            }
+            let _ = conn.bye().await;
+            if let Some(b) = comm.bus.take() {
+                let _ = b.close().await;
+            }
+            return Ok(finish(&agent, ExitReason::GameOver, decision_us));
+        }
+        if !act {
+            continue;
+        }
+        cycle(&mut agent, &mut comm, &mut conn).await?;
+        decision_us.push(received.elapsed().as_micros().min(u128::from(u32::MAX)) as u32);
+        if synch {
+            conn.done().await?;
+        }
+    }
+}
+
+fn finish(agent: &Agent, reason: ExitReason, decision_us: Vec<u32>) -> PlayerExit {
+    PlayerExit { unum: agent.world.me().unum, cycles: agent.world.time(), reason, decision_us }
+}
+
+fn to_f32(v: Vec2) -> (f32, f32) {
+    (v.x as f32, v.y as f32)
+}
+
+async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Result<(), PlayerError> {
+    agent.world.update_before_decision();
+    let cycle = agent.world.time();
+    let me_pos = agent.world.me().pos;
+    let ctx = SendContext {
+        cycle,
+        play_mode: bus::PlayMode::from_rcss(agent.world.game().play_mode.as_str()),
+        position: Some(to_f32(me_pos)),
+    };
+
+    // Teammates' messages.
+    let mut inbox = Inbox::default();
+    let mut heard: Vec<bus::Heard> = Vec::new();
+    if let Some(b) = comm.bus.as_mut() {
+        b.set_context(ctx);
+        heard.extend(Transport::receive(b, cycle));
+        for r in b.receive_control(cycle) {
+            match r.envelope.kind {
+                MessageKind::Agreement => match r.decode::<Agreement>() {
+                    Ok(a) => inbox.agreement = Some(a),
+                    Err(e) => tracing::warn!(error = %e, "an agreement from the coach did not decode"),
+                },
+                MessageKind::Formation => match r.decode::<FormationSwitch>() {
+                    Ok(sw) if sw.agreement_version == agent.internal.agreement_version
+                        || agent.locker().pending_version() == Some(sw.agreement_version.as_str()) =>
+                    {
+                        inbox.formation_switch = Some((sw.formation, sw.effective_cycle));
+                    }
+                    Ok(sw) => tracing::debug!(for_version = %sw.agreement_version, "formation switch for another agreement ignored"),
+                    Err(e) => tracing::warn!(error = %e, "a formation switch did not decode"),
+                },
+                _ => {}
+            }
+        }
+    }
+    if let Some(s) = comm.say.as_mut() {
+        s.set_position(Some(to_f32(me_pos)));
+        heard.extend(Transport::receive(s, cycle));
+    }
+    for h in heard {
+        let bus::Sender::Player(from) = h.from else { continue };
+        let from = from.get();
+        match h.message {
+            TeamMessage::Ball { pos, vel, cycle: c } => agent.world.hear_teammate_ball(
+                Vec2::new(f64::from(pos.0), f64::from(pos.1)),
+                Vec2::new(f64::from(vel.0), f64::from(vel.1)),
+                c,
+                0.8,
+            ),
+            TeamMessage::Intent { intent, target, cycle: c } => {
+                agent.world.hear_teammate_intent(from, intent, Vec2::new(f64::from(target.0), f64::from(target.1)), c)
+            }
+            TeamMessage::RoleSwitch { position, swap_with, cycle: c } => {
+                inbox.role_switches.push((from, position, swap_with.map(|u| u.get()), c))
+            }
+            TeamMessage::Mark { marker, opponent, cycle: c } => inbox.marks.push((from, marker.get(), opponent.get(), c)),
+            TeamMessage::Pass { .. } => {}
+        }
+    }
+
+    let (decision, outgoing) = agent.decide(inbox);
+    let mut cmds = decision.commands;
+
+    // Tell teammates.
+    let mut say_msgs: Vec<TeamMessage> = Vec::new();
+    for o in outgoing {
+        match o {
+            Outgoing::RoleSwitch { position, swap_with } => say_msgs.push(TeamMessage::RoleSwitch {
+                position,
+                swap_with: swap_with.and_then(|u| bus::Unum::new(u).ok()),
+                cycle,
+            }),
+            Outgoing::Mark { marker, opponent } => {
+                if let (Ok(m), Ok(o)) = (bus::Unum::new(marker), bus::Unum::new(opponent)) {
+                    say_msgs.push(TeamMessage::Mark { marker: m, opponent: o, cycle });
+                }
+            }
+        }
+    }
+    if let Some((to, target)) = decision.passed_to
+        && let Ok(r) = bus::Unum::new(to)
+    {
+        say_msgs.push(TeamMessage::Pass { receiver: r, target: to_f32(target), cycle });
+    }
+    let intent_changed = comm.last_intent.is_none_or(|(c, at)| c != decision.chasing || cycle.saturating_sub(at) >= 10);
+    if decision.chasing && intent_changed {
+        let target = agent.world.interceptions().self_point.unwrap_or(me_pos);
+        say_msgs.push(TeamMessage::Intent { intent: Intent::GoToBall, target: to_f32(target), cycle });
+    }
+    if intent_changed {
+        comm.last_intent = Some((decision.chasing, cycle));
+    }
+    if let Some(b) = agent.world.ball()
+        && b.pos.age == 0
+        && cycle.saturating_sub(comm.last_ball_report) >= BALL_REPORT_PERIOD
+    {
+        let vel = b.vel.map(|v| v.value).unwrap_or(Vec2::zeros());
+        say_msgs.push(TeamMessage::Ball { pos: to_f32(b.pos.value), vel: to_f32(vel), cycle });
+        comm.last_ball_report = cycle;
+    }
+    if let Some(b) = comm.bus.as_mut() {
+        for m in &say_msgs {
+            if let Err(e) = Transport::publish(b, m, &ctx) {
+                tracing::debug!(error = %e, "publish failed");
+            }
+        }
+        let t = &agent.internal;
+        let due = comm.last_telemetry.as_ref().is_none_or(|(c, v, f)| {
+            cycle.saturating_sub(*c) >= TELEMETRY_PERIOD || *v != t.agreement_version || *f != t.formation.name
+        });
+        if due {
+            let report = PlayerTelemetry {
+                unum: t.unum,
+                cycle,
+                agreement_version: t.agreement_version.clone(),
+                agreement_hash: t.agreement_hash.clone(),
+                formation: t.formation.name.clone(),
+                formation_adopted_cycle: t.formation.adopted_cycle,
+                position: t.position_map.position_of(t.unum),
+            };
+            if let Err(e) = b.publish_telemetry(&format!("player/{}", t.unum), &report) {
+                tracing::debug!(error = %e, "telemetry publish failed");
+            }
+            comm.last_telemetry = Some((cycle, t.agreement_version.clone(), t.formation.name.clone()));
+        }
+    }
+    if let Some(s) = comm.say.as_mut() {
+        for m in &say_msgs {
+            let _ = Transport::publish(s, m, &ctx);
+        }
+        if let Some(text) = s.poll_say() {
+            let _ = cmds.set_say(text);
+        }
+    }
+
+    let list = cmds.to_player_commands();
+    conn.send_player(&list).await?;
+    agent.world.commands_sent(&cmds);
+    Ok(())
+}

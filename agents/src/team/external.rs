@@ -1,0 +1,430 @@
+//! The external behaviour: it reads the world state and the internal state, and picks
+//! the cycle's commands.
+//!
+//! It cannot reach the locker-room agreement: its only inputs are `&WorldState` and
+//! `&InternalState`, and neither holds or points to the agreement (the internal
+//! behaviours copied what it needs, the target and the set play, into the internal
+//! state as plain data). This is the paper's split: internal behaviours decide *where*
+//! a player belongs; external behaviours decide what it does there.
+//!
+//! ```compile_fail
+//! // The internal state has no way to the agreement:
+//! fn peek(i: &agents::team::internal::InternalState) -> &config::Agreement {
+//!     &i.agreement
+//! }
+//! ```
+
+use config::Point;
+
+use crate::skills::ball::{Clear, Dribble, HoldBall, KickOff, Pass, Shoot};
+use crate::skills::body::{GoTo, StaminaPolicy, TurnTo};
+use crate::skills::goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
+use crate::skills::intercept::Intercept;
+use crate::skills::kick::{KickSpeed, KickTo};
+use crate::skills::neck::{NeckControl, SearchBall};
+use crate::skills::{Outcome, shoot};
+use crate::world::{BodyCommand, Commands, Vec2, WorldState};
+
+use super::internal::{InternalState, SetPlayAction};
+
+/// What the external behaviour chose, for the runtime to send and to tell teammates.
+#[derive(Debug, Clone, Default)]
+pub struct Decision {
+    pub commands: Commands,
+    /// I'm going for the ball (teammates should not).
+    pub chasing: bool,
+    /// I passed to this teammate, aiming at that point (absolute frame).
+    pub passed_to: Option<(u8, Vec2)>,
+    /// A short label for logs and telemetry.
+    pub label: &'static str,
+}
+
+fn v(p: Point) -> Vec2 {
+    Vec2::new(p.x, p.y)
+}
+
+/// Our-frame agreement point to the world's absolute frame.
+fn abs(w: &WorldState, p: Point) -> Vec2 {
+    w.from_ours(v(p))
+}
+
+/// Decide the cycle.
+pub fn decide(w: &WorldState, st: &InternalState) -> Decision {
+    let mut d = Decision::default();
+    let game = w.game();
+    if w.me().pos_age.is_none() {
+        // Never localized yet: look around.
+        set(&mut d, SearchBall::new().execute(w), "search");
+        finish_neck(w, &mut d);
+        return d;
+    }
+    if game.can_move() {
+        before_kick_off(w, st, &mut d);
+    } else if st.goalie && w.game().is_our_set_play() && w.me().kickable && st.set_play.is_none() {
+        // The goalie holds the ball after a catch: move, then kick out.
+        goalie_with_ball(w, &mut d);
+    } else if game.is_our_set_play() {
+        our_set_play(w, st, &mut d);
+    } else if game.is_their_set_play() {
+        their_set_play(w, st, &mut d);
+    } else if game.is_play_on() {
+        play_on(w, st, &mut d);
+    } else {
+        // Drop ball, pauses: go to the spot, face the ball.
+        go_or_face(w, abs(w, st.target.spot), 1.0, &mut d, "stoppage");
+    }
+    finish_neck(w, &mut d);
+    d
+}
+
+fn set(d: &mut Decision, o: Outcome, label: &'static str) -> bool {
+    if let Some(body) = o.body() {
+        d.commands.replace_body(body);
+        d.label = label;
+        true
+    } else {
+        false
+    }
+}
+
+fn finish_neck(w: &WorldState, d: &mut Decision) {
+    NeckControl::new().decide(w, &d.commands).apply(&mut d.commands);
+}
+
+/// Go to `p` unless within `tol`; then face the ball.
+fn go_or_face(w: &WorldState, p: Vec2, tol: f64, d: &mut Decision, label: &'static str) {
+    let o = GoTo::new(p).tolerance(tol).execute(w);
+    if !set(d, o, label)
+        && let Some(b) = w.ball()
+    {
+        set(d, TurnTo::point(b.pos.value).execute(w), label);
+    }
+}
+
+fn before_kick_off(w: &WorldState, st: &InternalState, d: &mut Decision) {
+    // Before a kick-off players may `move` anywhere in their own half.
+    let spot = match &st.set_play {
+        Some(sp) => sp.location,
+        None => st.target.home,
+    };
+    let spot = Point::new(spot.x.min(-0.5), spot.y);
+    let target = abs(w, spot);
+    if w.me().pos.distance(&target) > 1.0 && w.me().counters.r#move < 50 {
+        d.commands.replace_body(BodyCommand::move_to(w, target));
+        d.label = "move";
+    } else if let Some(b) = w.ball() {
+        set(d, TurnTo::point(b.pos.value).execute(w), "face");
+    }
+}
+
+fn goalie_with_ball(w: &WorldState, d: &mut Decision) {
+    let o = GoalieMoveWithBall::new(w.from_ours(Vec2::new(-40.0, 0.0))).execute(w);
+    if !set(d, o, "goalie-move") {
+        set(d, GoalieKickOut::new().execute(w), "goalie-kick");
+    }
+}
+
+fn our_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
+    let Some(ball) = w.ball() else {
+        set(d, SearchBall::new().execute(w), "search");
+        return;
+    };
+    let ball_pos = ball.pos.value;
+    // Who kicks: the set play's kicker; the rigid team (no set plays) sends whoever is
+    // nearest to the ball.
+    let (kicker, action) = match &st.set_play {
+        Some(sp) => (!matches!(sp.action, SetPlayAction::Hold), Some(&sp.action)),
+        None => (nearest_teammate_is_me(w, ball_pos), None),
+    };
+    if st.goalie && w.game().mode().kind == crate::world::ModeKind::GoalieCatch {
+        goalie_with_ball(w, d);
+        return;
+    }
+    if !kicker {
+        let spot = st.set_play.as_ref().map(|sp| abs(w, sp.location)).unwrap_or(abs(w, st.target.spot));
+        go_or_face(w, spot, 1.0, d, "set-play-position");
+        return;
+    }
+    if !w.me().kickable {
+        let o = Intercept::new().stamina(StaminaPolicy::urgent(w.params())).execute(w);
+        if !set(d, o, "set-play-approach") {
+            set(d, GoTo::new(ball_pos).tolerance(0.5).execute(w), "set-play-approach");
+        }
+        return;
+    }
+    // Give the others a moment to take their places (a few cycles after the call).
+    let waited = w.tick().saturating_sub(w.game().mode_changed_tick);
+    if waited < 15 && w.game().mode().kind != crate::world::ModeKind::KickOff {
+        if let Some(sp) = &st.set_play
+            && let SetPlayAction::PassTo { target, .. } = sp.action
+        {
+            set(d, TurnTo::point(abs(w, target)).execute(w), "set-play-wait");
+        }
+        if d.commands.body().is_some() {
+            return;
+        }
+    }
+    let o = match action {
+        Some(SetPlayAction::PassTo { unum, target }) => {
+            d.passed_to = Some((*unum, abs(w, *target)));
+            let p = Pass::to_player(*unum).execute(w);
+            if p.is_act() { p } else { KickTo::new(abs(w, *target), KickSpeed::Arrival(1.2)).execute(w) }
+        }
+        Some(SetPlayAction::Shoot) => Shoot::new().execute(w),
+        Some(SetPlayAction::KickTo(p)) => KickTo::new(abs(w, *p), KickSpeed::Max).execute(w),
+        _ => {
+            if w.game().mode().kind == crate::world::ModeKind::KickOff {
+                KickOff::new(w.from_ours(Vec2::new(-8.0, 0.0))).execute(w)
+            } else {
+                on_ball_choice(w, st, d)
+            }
+        }
+    };
+    set(d, o, "set-play-kick");
+}
+
+fn their_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
+    let spot = st.set_play.as_ref().map(|sp| abs(w, sp.location)).unwrap_or(abs(w, st.target.spot));
+    if st.goalie {
+        let o = GoaliePosition::new().execute(w);
+        if set(d, o, "goalie-position") {
+            return;
+        }
+    }
+    go_or_face(w, spot, 1.0, d, "their-set-play");
+}
+
+fn nearest_teammate_is_me(w: &WorldState, p: Vec2) -> bool {
+    let mine = w.me().pos.distance(&p);
+    w.teammates()
+        .filter(|t| t.confidence() > 0.2 && !t.goalie)
+        .all(|t| t.pos.value.distance(&p) > mine - 0.01)
+}
+
+fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
+    if st.goalie {
+        goalie_play_on(w, st, d);
+        return;
+    }
+    let Some(ball) = w.ball() else {
+        set(d, SearchBall::new().execute(w), "search");
+        return;
+    };
+    if w.me().kickable {
+        let o = on_ball_choice(w, st, d);
+        set(d, o, d.label);
+        return;
+    }
+    if should_chase(w, st) {
+        d.chasing = true;
+        let o = Intercept::new().execute(w);
+        if set(d, o, "intercept") {
+            return;
+        }
+        set(d, GoTo::new(ball.pos.value).tolerance(0.5).execute(w), "chase");
+        return;
+    }
+    // Marking: between the assigned opponent and our goal, when the ball is in our half.
+    if let Some((opp, _)) = st.memory.mark
+        && let Some(o) = w.opponent(opp)
+        && w.to_ours(ball.pos.value).x < 10.0
+    {
+        let goal = w.our_goal();
+        let dir = (goal - o.pos.value).try_normalize(1e-9).unwrap_or(Vec2::new(-1.0, 0.0));
+        let spot = o.pos.value + dir * 1.5;
+        go_or_face(w, spot, 1.0, d, "mark");
+        return;
+    }
+    let spot = abs(w, st.target.spot);
+    go_or_face(w, spot, 1.5, d, "position");
+}
+
+/// Go for the ball if I'm the team's fastest to it (a teammate who announced it goes for
+/// it and is about as fast wins the tie). The rigid team also requires the ball to be in
+/// the position's max range; flexible players leave their max range only for a ball they
+/// are fastest to.
+fn should_chase(w: &WorldState, st: &InternalState) -> bool {
+    let table = w.interceptions();
+    let Some(mine) = table.self_cycles else { return false };
+    let teammate = table.fastest_teammate.map(|(_, c)| c).unwrap_or(u32::MAX);
+    let fastest = mine <= teammate;
+    // A teammate going for it and within two cycles of me keeps it.
+    let announced = w.teammates().any(|t| {
+        t.unum.is_some_and(|u| {
+            w.teammate_intent(u).is_some_and(|i| i.age <= 3 && matches!(i.intent, bus::Intent::GoToBall))
+                && table.entries.iter().any(|e| e.unum == Some(u) && e.cycles <= mine + 2)
+        })
+    });
+    let in_range = table
+        .self_point
+        .map(|p| st.target.max_range.contains(to_point(w.to_ours(p))))
+        .unwrap_or(false);
+    if st.rigid {
+        return fastest && in_range;
+    }
+    // When the other team will get there first by a margin, the second-fastest of a
+    // unit also closes down (max_chasers), else only the fastest goes.
+    let second = st.target.max_chasers >= 2
+        && in_range
+        && table.fastest_opponent.is_some_and(|(_, c)| c + 3 < mine.min(teammate))
+        && mine <= teammate + 3;
+    (fastest && !announced) || second
+}
+
+fn to_point(p: Vec2) -> Point {
+    Point::new(p.x, p.y)
+}
+
+/// With the ball at my feet: shoot, pass, dribble, clear or hold (CMUnited's order of
+/// preference, by where I am and how free I am).
+fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outcome {
+    let me = w.me().pos;
+    let ours = w.to_ours(me);
+    let goal = w.their_goal();
+    let to_goal = me.distance(&goal);
+    let pressure = w
+        .opponents()
+        .filter(|o| o.confidence() > 0.3)
+        .map(|o| o.pos.value.distance(&me))
+        .fold(f64::INFINITY, f64::min);
+    if to_goal < 22.0
+        && let Some(t) = shoot::best_target(w)
+        && (to_goal < 14.0 || t.score_deg > 4.0)
+    {
+        d.label = "shoot";
+        return Shoot::new().execute(w);
+    }
+    if let Some((unum, target)) = best_pass(w, st) {
+        d.label = "pass";
+        d.passed_to = Some((unum, target));
+        let o = Pass::to_player(unum).execute(w);
+        if o.is_act() {
+            return o;
+        }
+    }
+    if ours.x < -30.0 && pressure < 6.0 {
+        d.label = "clear";
+        return Clear::new().execute(w);
+    }
+    if pressure > 4.0 || ours.x > 20.0 {
+        d.label = "dribble";
+        let dir = dribble_direction(w);
+        let o = Dribble::new(dir).execute(w);
+        if o.is_act() {
+            return o;
+        }
+    }
+    d.label = "hold";
+    let o = HoldBall::new().execute(w);
+    if o.is_act() { o } else { Clear::new().execute(w) }
+}
+
+/// Toward their goal, bent away from the nearest opponent in front.
+fn dribble_direction(w: &WorldState) -> f64 {
+    let me = w.me().pos;
+    let goal = w.their_goal();
+    let base = (goal - me).y.atan2((goal - me).x).to_degrees();
+    let threat = w
+        .opponents()
+        .filter(|o| o.confidence() > 0.3)
+        .map(|o| (o.pos.value - me, o))
+        .filter(|(r, _)| r.norm() < 8.0)
+        .min_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
+    match threat {
+        Some((r, _)) => {
+            let a = r.y.atan2(r.x).to_degrees();
+            let diff = normalize(a - base);
+            if diff.abs() < 45.0 {
+                normalize(base - diff.signum() * 45.0)
+            } else {
+                base
+            }
+        }
+        None => base,
+    }
+}
+
+fn normalize(a: f64) -> f64 {
+    let mut a = a % 360.0;
+    if a > 180.0 {
+        a -= 360.0;
+    } else if a <= -180.0 {
+        a += 360.0;
+    }
+    a
+}
+
+/// The pass evaluation (the baseline the learned layers will replace): a teammate is a
+/// candidate when it is not behind me by much, no opponent is near the pass line before
+/// it gets there, and it gains ground toward their goal; the best gain wins.
+fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2)> {
+    let me = w.me().pos;
+    let my_x = w.to_ours(me).x;
+    let mut best: Option<(f64, u8, Vec2)> = None;
+    for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
+        let Some(unum) = t.unum else { continue };
+        let p = t.pos.value;
+        let dist = p.distance(&me);
+        if !(5.0..35.0).contains(&dist) {
+            continue;
+        }
+        let tx = w.to_ours(p).x;
+        if tx < my_x - 5.0 || tx > w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x {
+            continue;
+        }
+        let line = p - me;
+        let safe = w.opponents().filter(|o| o.confidence() > 0.2).all(|o| {
+            let r = o.pos.value - me;
+            let along = r.dot(&line) / line.norm_squared();
+            if !(0.0..=1.1).contains(&along) {
+                return r.norm() > 3.0;
+            }
+            let closest = me + line * along.clamp(0.0, 1.0);
+            // An opponent this close to the line at that point reaches it before the ball.
+            o.pos.value.distance(&closest) > 1.5 + along * dist * 0.35
+        });
+        if !safe {
+            continue;
+        }
+        let gain = tx - my_x + 10.0 - t.pos.value.distance(&w.their_goal()) * 0.2;
+        let free = w
+            .opponents()
+            .map(|o| o.pos.value.distance(&p))
+            .fold(f64::INFINITY, f64::min)
+            .min(10.0);
+        let score = gain + free;
+        if best.as_ref().is_none_or(|b| score > b.0) {
+            best = Some((score, unum, p));
+        }
+    }
+    best.filter(|b| b.0 > 8.0).map(|(_, u, p)| (u, p))
+}
+
+fn goalie_play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
+    let Some(ball) = w.ball() else {
+        set(d, GoaliePosition::new().execute(w), "goalie-position");
+        return;
+    };
+    if w.me().catchable && w.in_our_penalty_area(ball.pos.value) {
+        let o = Catch::new().execute(w);
+        if set(d, o, "catch") {
+            return;
+        }
+    }
+    if w.me().kickable {
+        let o = Clear::new().execute(w);
+        set(d, o, "goalie-clear");
+        return;
+    }
+    let table = w.interceptions();
+    let danger = w.in_our_penalty_area(ball.pos.value)
+        && table.self_cycles.is_some_and(|c| c <= table.fastest_opponent.map(|x| x.1).unwrap_or(u32::MAX) + 1);
+    if danger || (should_chase(w, st) && w.in_our_penalty_area(table.self_point.unwrap_or(ball.pos.value))) {
+        d.chasing = true;
+        let o = Intercept::new().catchable().execute(w);
+        if set(d, o, "goalie-intercept") {
+            return;
+        }
+    }
+    set(d, GoaliePosition::new().execute(w), "goalie-position");
+}
