@@ -102,6 +102,34 @@ impl Received {
             .map(|m| normalize_reply(&String::from_utf8_lossy(m)))
             .collect()
     }
+    fn kinds(&self, n: usize) -> Vec<Vec<String>> {
+        self.windows
+            .iter()
+            .take(n)
+            .map(|w| {
+                w.iter()
+                    .map(|m| {
+                        let s = String::from_utf8_lossy(m);
+                        let end = s.find(|c: char| c == ' ' || c == ')').unwrap_or(s.len());
+                        s[1.min(s.len())..end].to_string()
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+    /// Every `hear`, without its time.
+    fn hears(&self) -> Vec<String> {
+        self.windows
+            .iter()
+            .flatten()
+            .filter(|m| m.starts_with(b"(hear "))
+            .map(|m| {
+                let s = String::from_utf8_lossy(m);
+                let rest = s.splitn(3, ' ').nth(2).unwrap_or("").to_string();
+                rest
+            })
+            .collect()
+    }
     fn count_in(&self, n: usize, prefix: &[u8]) -> Vec<usize> {
         self.windows
             .iter()
@@ -303,56 +331,11 @@ fn replay(files: &[Result<&str, &str>], extra: &[&str]) -> Vec<(String, Received
         }
         clients.push(c);
     }
-    // A round: every client that gets (think) waits for it; then every client sends
-    // its segment's commands; then the (done)s (the recorder's own order).
     for _round in 0..3000 {
         if clients.iter().filter(|c| c.name.ends_with(".txt")).all(|c| c.finished) {
             break;
         }
-        let mut acting = vec![false; clients.len()];
-        for (k, c) in clients.iter_mut().enumerate() {
-            if c.finished {
-                continue;
-            }
-            acting[k] = c.think_mode;
-            if c.think_mode && !c.wait_think() {
-                c.finished = true;
-            }
-        }
-        let mut dones = Vec::new();
-        for (k, c) in clients.iter_mut().enumerate() {
-            if c.finished {
-                continue;
-            }
-            if c.pending_done {
-                c.pending_done = false;
-                dones.push(k);
-                continue;
-            }
-            let Some(seg) = c.segments.next() else {
-                c.finished = true;
-                continue;
-            };
-            for (p, no_nul) in &seg.cmds {
-                c.send(p, *no_nul);
-            }
-            if seg.done {
-                if acting[k] || !c.think_mode {
-                    dones.push(k);
-                } else {
-                    c.pending_done = true;
-                }
-            }
-            if seg.cmds.iter().any(|(p, _)| p == b"(bye)") {
-                c.finished = true;
-            }
-        }
-        for k in dones {
-            clients[k].send(b"(done)", false);
-        }
-        for c in clients.iter_mut().filter(|c| !c.think_mode && !c.finished) {
-            c.drain();
-        }
+        round(&mut clients);
     }
     for c in clients.iter_mut() {
         c.drain();
@@ -364,6 +347,68 @@ fn replay(files: &[Result<&str, &str>], extra: &[&str]) -> Vec<(String, Received
         .filter(|c| c.name.ends_with(".txt"))
         .map(|c| (c.name, c.got, c.expected))
         .collect()
+}
+
+/// A round: every client that gets (think) waits for it; then every client sends its
+/// segment's commands; then the (done)s (the recorder's own order).
+fn round(clients: &mut [Client]) {
+    let mut acting = vec![false; clients.len()];
+    let mut skip = vec![false; clients.len()];
+    for (k, c) in clients.iter_mut().enumerate() {
+        if c.finished {
+            continue;
+        }
+        acting[k] = c.think_mode;
+        if c.think_mode {
+            // A player that connected after this cycle's (think) went out joins in
+            // the next round.
+            let fresh = c.got.windows.is_empty();
+            if fresh {
+                c.sock.set_read_timeout(Some(Duration::from_millis(200))).unwrap();
+            }
+            let ok = c.wait_think();
+            c.sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+            if !ok && fresh {
+                skip[k] = true;
+            } else if !ok {
+                c.finished = true;
+            }
+        }
+    }
+    let mut dones = Vec::new();
+    for (k, c) in clients.iter_mut().enumerate() {
+        if c.finished || skip[k] {
+            continue;
+        }
+        if c.pending_done {
+            c.pending_done = false;
+            dones.push(k);
+            continue;
+        }
+        let Some(seg) = c.segments.next() else {
+            c.finished = true;
+            continue;
+        };
+        for (p, no_nul) in &seg.cmds {
+            c.send(p, *no_nul);
+        }
+        if seg.done {
+            if acting[k] || !c.think_mode {
+                dones.push(k);
+            } else {
+                c.pending_done = true;
+            }
+        }
+        if seg.cmds.iter().any(|(p, _)| p == b"(bye)") {
+            c.finished = true;
+        }
+    }
+    for k in dones {
+        clients[k].send(b"(done)", false);
+    }
+    for c in clients.iter_mut().filter(|c| !c.think_mode && !c.finished) {
+        c.drain();
+    }
 }
 
 fn check_handshake(name: &str, got: &Received, expected: &Received) {
@@ -383,6 +428,34 @@ fn check_handshake(name: &str, got: &Received, expected: &Received) {
             .collect::<Vec<_>>()
     };
     assert_eq!(types(got), types(expected), "{name}: player_type keys");
+}
+
+/// The same kinds of message in the same order in every window between two thinks
+/// (the last window, cut by the end of the recording, excepted).
+fn same_kinds(name: &str, got: &Received, exp: &Received) {
+    same_kinds_but(name, got, exp, &[]);
+}
+
+/// [`same_kinds`] with some kinds left out (`hear`, where its cycle depends on a
+/// client that was not recorded, or on noisy physics).
+fn same_kinds_but(name: &str, got: &Received, exp: &Received, but: &[&str]) {
+    let n = got.windows.len().min(exp.windows.len()).saturating_sub(1);
+    let keep = |v: Vec<Vec<String>>| {
+        v.into_iter()
+            .map(|w| w.into_iter().filter(|k| !but.contains(&k.as_str())).collect::<Vec<_>>())
+            .collect::<Vec<_>>()
+    };
+    let (gk, ek) = (keep(got.kinds(n)), keep(exp.kinds(n)));
+    let bad: Vec<_> = gk
+        .iter()
+        .zip(&ek)
+        .enumerate()
+        .filter(|(_, (a, b))| a != b)
+        .map(|(k, (a, b))| {
+            format!("window {k}: ours {a:?} theirs {b:?}")
+        })
+        .collect();
+    assert!(bad.is_empty(), "{name}: {} windows differ:\n{}", bad.len(), bad.join("\n"));
 }
 
 fn report(runs: &[(String, Received, Received)]) {
@@ -412,6 +485,9 @@ fn p19_player_and_trainer() {
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
     assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
     assert_eq!(got.count_in(190, b"(hear "), exp.count_in(190, b"(hear "));
+    for (name, got, exp) in &runs {
+        same_kinds(name, got, exp);
+    }
 }
 
 #[test]
@@ -431,6 +507,9 @@ fn p15_player_and_trainer() {
     // through wide/narrow/normal changes and the switch to synch_see.
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
     assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+    // Hear and change_player_type come from the trainer, replayed from p19's run.
+    same_kinds_but(name, got, exp, &["hear", "change_player_type"]);
+    assert_eq!(got.hears(), exp.hears(), "{name}: hear messages");
 }
 
 #[test]
@@ -441,6 +520,7 @@ fn compression_player() {
     check_handshake(name, got, exp);
     assert_eq!(got.replies(), exp.replies());
     assert_eq!(got.count_in(200, b"(sense_body "), exp.count_in(200, b"(sense_body "));
+    same_kinds(name, got, exp);
 }
 
 #[test]
@@ -453,6 +533,15 @@ fn goalie_run() {
     for (name, got, exp) in &runs {
         check_handshake(name, got, exp);
         assert_eq!(got.replies(), exp.replies(), "{name}");
+        same_kinds_but(name, got, exp, &["hear"]);
+        // The second catch (of a rolling ball) depends on the ball noise of that run:
+        // our referee messages are rcssserver's, in order, possibly without it.
+        let theirs = exp.hears();
+        let mut it = theirs.iter();
+        for h in got.hears() {
+            assert!(it.any(|t| *t == h), "{name}: unexpected {h}; ours {:?} theirs {theirs:?}", got.hears());
+        }
+        assert!(got.hears().len() + 3 >= theirs.len(), "{name}: {:?}", got.hears());
     }
 }
 

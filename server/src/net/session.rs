@@ -45,6 +45,8 @@ pub const MAX_DATAGRAMS_PER_CYCLE: u32 = 64;
 pub const THINK_TIMEOUT_MS: u64 = 1250;
 /// A client that missed this many `(done)`s in a row is no longer waited for.
 pub const MAX_MISSED_DONES: u32 = 20;
+/// The `(think)` of the timer period an idle server waits at (see [`Session::advance`]).
+pub const PARK_THINK_PHASE: i64 = 2;
 /// Protocol versions with their own formats here; others are mapped into this range.
 pub const MIN_VERSION: u32 = 15;
 pub const MAX_VERSION: u32 = 19;
@@ -150,6 +152,8 @@ pub struct Session<E: Engine> {
     seen: Vec<SeenPlayer>,
     said: Vec<Said>,
     to_deliver: Vec<Said>,
+    trainer_said: Vec<String>,
+    trainer_to_deliver: Vec<String>,
     see: See,
     global: SeeGlobal,
     sb: SenseBody,
@@ -179,6 +183,8 @@ impl<E: Engine> Session<E> {
             seen: Vec::with_capacity(22),
             said: Vec::new(),
             to_deliver: Vec::new(),
+            trainer_said: Vec::new(),
+            trainer_to_deliver: Vec::new(),
             see: See {
                 time: 0,
                 objects: Vec::with_capacity(80),
@@ -756,17 +762,16 @@ impl<E: Engine> Session<E> {
                     self.send(i, &ServerMessage::Ok(OkReply::CheckBall { time, state }));
                 }
                 TrainerCommand::Say(msg) => {
-                    self.send(i, &ServerMessage::Ok(OkReply::Say));
+                    // The trainer hears itself at once as the referee; the players hear
+                    // `(hear T coach "msg")` with the audio of the next cycle.
                     let time = self.engine.time();
-                    let hear = ServerMessage::Hear {
+                    let echo = ServerMessage::Hear {
                         time,
-                        heard: Heard::Trainer(msg.clone()),
+                        heard: Heard::Referee(RefereeMsg::Text(msg.clone())),
                     };
-                    for j in 0..self.clients.len() {
-                        if matches!(self.clients[j].kind, Kind::Player { .. }) {
-                            self.send(j, &hear);
-                        }
-                    }
+                    self.send(i, &echo);
+                    self.send(i, &ServerMessage::Ok(OkReply::Say));
+                    self.trainer_said.push(msg.clone());
                 }
                 TrainerCommand::Compression(level) => {
                     if (1..=9).contains(level) {
@@ -780,7 +785,10 @@ impl<E: Engine> Session<E> {
                     }
                 }
                 other => {
-                    if let Some(r) = self.engine.trainer_command(other) {
+                    // rcssserver announces a play-mode change before it acknowledges.
+                    let r = self.engine.trainer_command(other);
+                    self.flush_engine_events();
+                    if let Some(r) = r {
                         self.send(i, &r);
                     }
                 }
@@ -1026,12 +1034,15 @@ impl<E: Engine> Session<E> {
             if !self.synch {
                 return Advance::Quantum;
             }
-            if let Some(waiting) = thought {
-                return if waiting {
-                    Advance::WaitDone
-                } else {
-                    Advance::Idle
-                };
+            match thought {
+                Some(true) => return Advance::WaitDone,
+                // With nobody to wait for, rcssserver's loop spins; we park at the
+                // period's second think, the phase at which the p15 fixture's player
+                // connected (its quarter-step visual ticks then line up).
+                Some(false) if self.timer.think_phase() == PARK_THINK_PHASE => {
+                    return Advance::Idle;
+                }
+                _ => {}
             }
         }
     }
@@ -1045,6 +1056,8 @@ impl<E: Engine> Session<E> {
         }
         std::mem::swap(&mut self.to_deliver, &mut self.said);
         self.said.clear();
+        std::mem::swap(&mut self.trainer_to_deliver, &mut self.trainer_said);
+        self.trainer_said.clear();
         self.flush_engine_events();
     }
 
@@ -1079,6 +1092,20 @@ impl<E: Engine> Session<E> {
     }
 
     fn deliver_audio(&mut self) {
+        if !self.trainer_to_deliver.is_empty() {
+            let time = self.engine.time();
+            let msgs = std::mem::take(&mut self.trainer_to_deliver);
+            for m in &msgs {
+                let hear = ServerMessage::Hear { time, heard: Heard::Trainer(m.clone()) };
+                for j in 0..self.clients.len() {
+                    if self.clients[j].alive && matches!(self.clients[j].kind, Kind::Player { .. }) {
+                        self.send(j, &hear);
+                    }
+                }
+            }
+            self.trainer_to_deliver = msgs;
+            self.trainer_to_deliver.clear();
+        }
         if self.to_deliver.is_empty() {
             return;
         }

@@ -59,7 +59,7 @@ pub fn sense_body(s: &BodyState, time: u32, version: u32, out: &mut SenseBody) {
     let speed_dir = rad2ideg_round(normalize_angle(s.vel.th() - head));
     let (tdist, tdir) = match s.arm_target {
         Some(t) if s.arm_expires > 0 => {
-            let d = t.sub(s.pos);
+            let d = t.minus(s.pos);
             (
                 quantize(d.r(), 0.01),
                 f64::from(rad2ideg_round(normalize_angle(d.th() - head))),

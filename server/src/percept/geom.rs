@@ -22,10 +22,10 @@ impl Vec2 {
     pub fn polar(r: f64, th: f64) -> Vec2 {
         Vec2::new(r * th.cos(), r * th.sin())
     }
-    pub fn sub(self, o: Vec2) -> Vec2 {
+    pub fn minus(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x - o.x, self.y - o.y)
     }
-    pub fn add(self, o: Vec2) -> Vec2 {
+    pub fn plus(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x + o.x, self.y + o.y)
     }
     pub fn r(self) -> f64 {
@@ -43,10 +43,10 @@ impl Vec2 {
         }
     }
     pub fn dist(self, o: Vec2) -> f64 {
-        self.sub(o).r()
+        self.minus(o).r()
     }
     pub fn dist2(self, o: Vec2) -> f64 {
-        self.sub(o).r2()
+        self.minus(o).r2()
     }
 }
 

@@ -49,7 +49,7 @@ pub fn see_global(
             neck: f64::from(rad2ideg_round(p.neck)),
             point_dir: p
                 .point_target
-                .map(|t| f64::from(rad2ideg_round(normalize_angle(t.sub(p.pos).th())))),
+                .map(|t| f64::from(rad2ideg_round(normalize_angle(t.minus(p.pos).th())))),
             flags: ActionFlags {
                 tackle: p.tackling,
                 kick: p.kicking && !p.tackling,
@@ -75,7 +75,10 @@ mod tests {
             vel: Vec2::ZERO,
             body: 0.0,
             neck: 0.0,
-            point_target: Some(Vec2::new(-10.0 + 20.0 * 30f64.to_radians().cos(), -5.0 + 20.0 * 30f64.to_radians().sin())),
+            point_target: Some(Vec2::new(
+                -10.0 + 20.0 * 30f64.to_radians().cos(),
+                -5.0 + 20.0 * 30f64.to_radians().sin(),
+            )),
             kicking: false,
             tackling: false,
             foul_charged: false,

@@ -106,14 +106,14 @@ pub fn deliver(
         let rest = said
             .iter()
             .filter(|s| s.side == team_side && audible(s))
-            .filter(|s| !focus.is_some_and(|f| f.1 == s.unum));
+            .filter(|s| focus.is_none_or(|f| f.1 != s.unum));
         for s in focused.chain(rest) {
             if ear.capacity[team] < params.hear_decay {
                 break;
             }
             ear.capacity[team] -= params.hear_decay;
             let dir = f64::from(rad2ideg_round(normalize_angle(
-                s.pos.sub(listener.pos).th() - listener.head,
+                s.pos.minus(listener.pos).th() - listener.head,
             )));
             emit(if team == 0 {
                 Heard::Teammate {

@@ -14,10 +14,11 @@
 //! - [`see`]: the player's `see` (objects, order, cut-offs, lines, flags).
 //! - [`view`]: view width/quality, visible angle and the visual send intervals, plus the
 //!   synch-mode timer schedule of rcssserver's `synctimer.cpp`.
-//! - [`body`]: `sense_body`.
+//! - [`body`]: the player's `sense_body`.
 //! - [`hear`]: `say` delivery, hear capacity, attention, ear.
 //! - [`global`]: `see_global` / `(ok look ...)` for coach and trainer, and `fullstate`.
 //! - [`freeform`]: the online coach's freeform message budget.
+//!
 
 pub mod body;
 pub mod freeform;

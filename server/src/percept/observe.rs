@@ -66,7 +66,9 @@ impl Model {
                 dist_rate,
                 focus_rate,
                 ..
-            } => rng.normal(actual, actual * dist_rate + focus * focus_rate).max(0.0),
+            } => rng
+                .normal(actual, actual * dist_rate + focus * focus_rate)
+                .max(0.0),
         }
     }
 
@@ -98,8 +100,8 @@ impl Model {
         if actual == 0.0 {
             return (0.0, 0.0);
         }
-        let v = obj_vel.sub(self_vel);
-        let d = obj_pos.sub(self_pos);
+        let v = obj_vel.minus(self_vel);
+        let d = obj_pos.minus(self_pos);
         let e = Vec2::new(d.x / actual, d.y / actual);
         let dist_chg = v.x * e.x + v.y * e.y;
         let mut dir_chg = v.y * e.x - v.x * e.y;
@@ -133,7 +135,10 @@ mod tests {
             dist_qstep: 0.1,
             land_qstep: 0.01,
         };
-        assert_eq!(m.vel(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 0.0, 0.0), (0.0, 0.0));
+        assert_eq!(
+            m.vel(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, Vec2::ZERO, 0.0, 0.0),
+            (0.0, 0.0)
+        );
     }
 
     #[test]

@@ -53,7 +53,7 @@ impl Rng {
         if prob >= 1.0 {
             return true;
         }
-        if !(prob > 0.0) {
+        if prob.is_nan() || prob <= 0.0 {
             return false;
         }
         self.uniform() < prob
@@ -61,7 +61,7 @@ impl Rng {
 
     /// A normal draw (Box-Muller), rcssserver's `ndrand(mean, sd)`.
     pub fn normal(&mut self, mean: f64, sd: f64) -> f64 {
-        if !(sd > 0.0) {
+        if sd.is_nan() || sd <= 0.0 {
             return mean;
         }
         let u1 = 1.0 - self.uniform();

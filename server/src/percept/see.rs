@@ -10,11 +10,11 @@
 //! probability `(d - *_far_length) / (*_too_far_length - *_far_length)`; far players
 //! lose their unum and then their team name the same way.
 
+use bridge::field::Line;
 use bridge::field::{Landmark, PITCH_HALF_LENGTH, PITCH_HALF_WIDTH};
 use bridge::params::PlayerTypeTraits;
 use bridge::see::{ActionFlags, ObjectName, See, SeenObject};
 use bridge::types::Side;
-use bridge::field::Line;
 use compact_str::CompactString;
 
 use super::geom::{Vec2, normalize_angle, rad2ideg_round};
@@ -146,7 +146,7 @@ impl Viewer {
     /// `calcRadDir`: direction of `p` relative to the head, in [-pi, pi].
     #[inline]
     fn rad_dir(&self, p: Vec2) -> f64 {
-        normalize_angle(normalize_angle(p.sub(self.pos).th() - self.body) - self.neck)
+        normalize_angle(normalize_angle(p.minus(self.pos).th() - self.body) - self.neck)
     }
 
     #[inline]
@@ -175,9 +175,14 @@ pub fn build_see(viewer: &Viewer, world: &VisualWorld<'_>, rng: &mut Rng, out: &
             let change = if rng.decide(drop_prob(noisy, l.flag_chg_far, l.flag_chg_too_far)) {
                 None
             } else {
-                Some(viewer.model.vel(Vec2::ZERO, p, viewer.pos, viewer.vel, actual, noisy))
+                Some(
+                    viewer
+                        .model
+                        .vel(Vec2::ZERO, p, viewer.pos, viewer.vel, actual, noisy),
+                )
             };
-            out.objects.push(obj(ObjectName::Landmark(lm), noisy, ang, change));
+            out.objects
+                .push(obj(ObjectName::Landmark(lm), noisy, ang, change));
         } else if actual <= vd {
             let name = if lm.is_goal() {
                 ObjectName::CloseGoal
@@ -199,11 +204,16 @@ pub fn build_see(viewer: &Viewer, world: &VisualWorld<'_>, rng: &mut Rng, out: &
             let change = if rng.decide(drop_prob(noisy, l.ball_vel_far, l.ball_vel_too_far)) {
                 None
             } else {
-                Some(viewer.model.vel(b.vel, b.pos, viewer.pos, viewer.vel, actual, noisy))
+                Some(
+                    viewer
+                        .model
+                        .vel(b.vel, b.pos, viewer.pos, viewer.vel, actual, noisy),
+                )
             };
             out.objects.push(obj(ObjectName::Ball, noisy, ang, change));
         } else if actual <= vd {
-            out.objects.push(obj(ObjectName::CloseBall, noisy, ang, None));
+            out.objects
+                .push(obj(ObjectName::CloseBall, noisy, ang, None));
         }
     }
 
@@ -265,8 +275,9 @@ pub fn build_see(viewer: &Viewer, world: &VisualWorld<'_>, rng: &mut Rng, out: &
                     flags,
                 });
             } else {
-                let change =
-                    viewer.model.vel(p.vel, p.pos, viewer.pos, viewer.vel, actual, noisy);
+                let change = viewer
+                    .model
+                    .vel(p.vel, p.pos, viewer.pos, viewer.vel, actual, noisy);
                 let head = viewer.head();
                 let body_dir = rad2ideg_round(normalize_angle(p.body - head));
                 let head_dir = rad2ideg_round(normalize_angle(p.body + p.neck - head));
@@ -285,7 +296,8 @@ pub fn build_see(viewer: &Viewer, world: &VisualWorld<'_>, rng: &mut Rng, out: &
                 });
             }
         } else if actual <= vd {
-            out.objects.push(obj(ObjectName::ClosePlayer, noisy, ang, None));
+            out.objects
+                .push(obj(ObjectName::ClosePlayer, noisy, ang, None));
         }
     }
 
@@ -309,7 +321,7 @@ fn obj(name: ObjectName, dist: f64, ang: f64, change: Option<(f64, f64)>) -> See
 /// from 1.25 to 180 degrees.
 fn point_dir(viewer: &Viewer, p: &SeenPlayer, target: Vec2, rng: &mut Rng) -> f64 {
     let head = p.body + p.neck;
-    let rel = normalize_angle(target.sub(p.pos).th() - head);
+    let rel = normalize_angle(target.minus(p.pos).th() - head);
     let dir = rel + head - viewer.head();
     let mut sigma = (viewer.pos.dist(p.pos) / viewer.lengths.team_too_far).powi(4);
     let min_noise = super::geom::deg2rad(2.5) * 0.5;
@@ -320,8 +332,7 @@ fn point_dir(viewer: &Viewer, p: &SeenPlayer, target: Vec2, rng: &mut Rng) -> f6
 
 /// `sendLines`/`sendLine`: the lines the line of sight crosses.
 fn push_lines(viewer: &Viewer, out: &mut See) {
-    let on_pitch =
-        viewer.pos.x.abs() < PITCH_HALF_LENGTH && viewer.pos.y.abs() < PITCH_HALF_WIDTH;
+    let on_pitch = viewer.pos.x.abs() < PITCH_HALF_LENGTH && viewer.pos.y.abs() < PITCH_HALF_WIDTH;
     let max = if on_pitch { 1 } else { 2 };
     let mut count = 0;
     for line in Line::ALL {
@@ -351,12 +362,24 @@ fn see_line(v: &Viewer, line: Line) -> Option<SeenObject> {
         Line::Top => {
             let at = -PITCH_HALF_WIDTH;
             let n = if v.pos.y < at { PI * 0.5 } else { -PI * 0.5 };
-            (n, at - v.pos.y, -PITCH_HALF_LENGTH, PITCH_HALF_LENGTH, false)
+            (
+                n,
+                at - v.pos.y,
+                -PITCH_HALF_LENGTH,
+                PITCH_HALF_LENGTH,
+                false,
+            )
         }
         Line::Bottom => {
             let at = PITCH_HALF_WIDTH;
             let n = if v.pos.y > at { -PI * 0.5 } else { PI * 0.5 };
-            (n, at - v.pos.y, -PITCH_HALF_LENGTH, PITCH_HALF_LENGTH, false)
+            (
+                n,
+                at - v.pos.y,
+                -PITCH_HALF_LENGTH,
+                PITCH_HALF_LENGTH,
+                false,
+            )
         }
     };
     let sight = normalize_angle(normal - v.body - v.neck);

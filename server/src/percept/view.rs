@@ -171,13 +171,28 @@ impl Timer {
         }
     }
 
+    /// Which `(think)` of the `lcm_step` period was the last one (1, 2, 3 with the
+    /// defaults: at 60, 160 and 260 ms).
+    pub fn think_phase(&self) -> i64 {
+        if self.c_synch == 1 {
+            // Reset at the end of a period: the last think was the period's last.
+            (self.lcm_step / self.sim_step).round() as i64
+        } else {
+            self.c_synch - 1
+        }
+    }
+
     /// Advance one quantum and append what runs in it, in rcssserver's order.
     pub fn quantum(&mut self, out: &mut Vec<TimerEvent>) {
         self.lcmt += f64::from(TIMEDELTA_MS);
         let lcmt = self.lcmt;
         if lcmt >= self.sim_step * self.c_simt as f64 {
             out.push(TimerEvent::Step);
-            self.c_simt = if self.q_simt <= self.c_simt { 1 } else { self.c_simt + 1 };
+            self.c_simt = if self.q_simt <= self.c_simt {
+                1
+            } else {
+                self.c_simt + 1
+            };
             self.sent_synch_see = false;
         }
         if lcmt >= self.sense_body_step * self.c_sbt as f64 {
@@ -256,9 +271,7 @@ mod tests {
         for e in ev {
             match e {
                 TimerEvent::Think => windows.push(Vec::new()),
-                TimerEvent::Visuals | TimerEvent::SenseBody => {
-                    windows.last_mut().unwrap().push(e)
-                }
+                TimerEvent::Visuals | TimerEvent::SenseBody => windows.last_mut().unwrap().push(e),
                 _ => {}
             }
         }
@@ -271,7 +284,10 @@ mod tests {
 
     #[test]
     fn intervals() {
-        assert_eq!(send_interval(ViewWidth::Normal, ViewQuality::High, false), 4);
+        assert_eq!(
+            send_interval(ViewWidth::Normal, ViewQuality::High, false),
+            4
+        );
         assert_eq!(send_interval(ViewWidth::Wide, ViewQuality::Low, false), 4);
         assert_eq!(send_interval(ViewWidth::Wide, ViewQuality::High, true), 3);
         let mut c = VisualCounter::default();
