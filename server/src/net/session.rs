@@ -769,7 +769,9 @@ impl<E: Engine> Session<E> {
                         time,
                         heard: Heard::Referee(RefereeMsg::Text(msg.clone())),
                     };
-                    self.send(i, &echo);
+                    if self.clients[i].ear {
+                        self.send(i, &echo);
+                    }
                     self.send(i, &ServerMessage::Ok(OkReply::Say));
                     self.trainer_said.push(msg.clone());
                 }
@@ -946,7 +948,9 @@ impl<E: Engine> Session<E> {
                     };
                     for j in 0..self.clients.len() {
                         match self.clients[j].kind {
-                            Kind::Trainer => self.send(j, &to_trainer),
+                            // The trainer hears the referee only with `(ear on)`.
+                            Kind::Trainer if self.clients[j].ear => self.send(j, &to_trainer),
+                            Kind::Trainer => {}
                             _ => self.send(j, &to_players),
                         }
                     }
