@@ -273,6 +273,15 @@ impl Client {
 /// Replay `files` (in connection order; `None` is a silent player that only answers
 /// `(done)`, given by its init line) and return (name, got, expected) per file.
 fn replay(files: &[Result<&str, &str>], extra: &[&str]) -> Vec<(String, Received, Received)> {
+    replay_to_end(files, extra, false).0
+}
+
+/// As [`replay`]; with `to_end`, wait for the match to end by itself and return how.
+fn replay_to_end(
+    files: &[Result<&str, &str>],
+    extra: &[&str],
+    to_end: bool,
+) -> (Vec<(String, Received, Received)>, server::net::MatchResult) {
     let (rt, server) = start(extra);
     let (pp, tp, cp) = server.ports();
     let mut clients = Vec::new();
@@ -337,16 +346,34 @@ fn replay(files: &[Result<&str, &str>], extra: &[&str]) -> Vec<(String, Received
         }
         round(&mut clients);
     }
-    for c in clients.iter_mut() {
-        c.drain();
-    }
-    let _ = rt.block_on(server.stop());
-    let _ = clients.iter().map(|c| &c.init).count();
-    clients
+    let result = if to_end {
+        // Keep answering until the server ends the match by itself.
+        let handle = std::thread::spawn(move || rt.block_on(server.run_until_end()));
+        while !handle.is_finished() {
+            for c in clients.iter_mut().filter(|c| c.think_mode) {
+                c.sock.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+                while let Some(m) = c.recv() {
+                    let think = m == b"(think)";
+                    c.got.push(m);
+                    if think {
+                        c.send(b"(done)", false);
+                    }
+                }
+            }
+        }
+        handle.join().unwrap()
+    } else {
+        for c in clients.iter_mut() {
+            c.drain();
+        }
+        rt.block_on(server.stop())
+    };
+    let runs = clients
         .into_iter()
         .filter(|c| c.name.ends_with(".txt"))
         .map(|c| (c.name, c.got, c.expected))
-        .collect()
+        .collect();
+    (runs, result)
 }
 
 /// A round: every client that gets (think) waits for it; then every client sends its
@@ -567,5 +594,50 @@ fn teams_run() {
     for (name, got, exp) in &runs {
         check_handshake(name, got, exp);
         assert_eq!(got.replies(), exp.replies(), "{name}");
+    }
+}
+
+#[test]
+fn short_game_in_auto_mode_ends_by_itself() {
+    let (runs, result) = replay_to_end(
+        &[
+            Ok("short_game.alpha1.txt"),
+            Err("(init Beta (version 19))"),
+            Ok("short_game.coach_alpha.txt"),
+        ],
+        &[
+            "server::auto_mode=true",
+            "server::connect_wait=20",
+            "server::kick_off_wait=10",
+            "server::half_time=10",
+            "server::nr_extra_halfs=0",
+            "server::penalty_shoot_outs=false",
+            "server::game_over_wait=5",
+        ],
+        true,
+    );
+    report(&runs);
+    assert!(result.game_over, "{result:?}");
+    assert_eq!(result.cycles, 200);
+    assert!(result.result_line().starts_with("RESULT left=Alpha right=Beta score="));
+    for (name, got, exp) in &runs {
+        check_handshake(name, got, exp);
+        assert_eq!(got.replies(), exp.replies(), "{name}");
+        // The referee's announcements of the match's frame, in order (goals depend on
+        // the noisy chase of that run).
+        let frame = |hears: Vec<String>| {
+            let names = ["kick_off_l", "half_time", "before_kick_off", "kick_off_r", "time_up", "time_over"];
+            let mut out = Vec::new();
+            let mut after_goal = false;
+            for h in hears {
+                let is_goal = h.starts_with("referee goal_");
+                if !after_goal && names.iter().any(|f| h == format!("referee {f})")) {
+                    out.push(h);
+                }
+                after_goal = is_goal;
+            }
+            out
+        };
+        assert_eq!(frame(got.hears()), frame(exp.hears()), "{name}");
     }
 }
