@@ -34,7 +34,7 @@ use crate::percept::hear::{self, AudioParams, Ear, Listener, Said};
 use crate::percept::observe::Model;
 use crate::percept::rng::Rng;
 use crate::percept::see::{ObservationLengths, SeenPlayer, Viewer, VisualWorld, build_see};
-use crate::percept::view::{Timer, TimerEvent, VisualCounter, send_interval, visible_angle};
+use crate::percept::view::{Timer, TimerEvent, VisualCounter, send_interval, visible_angle_of};
 
 /// Largest datagram accepted (rcssserver reads into 8 KiB buffers).
 pub const MAX_DATAGRAM: usize = 8192;
@@ -157,6 +157,8 @@ pub struct Session<E: Engine> {
     see: See,
     global: SeeGlobal,
     sb: SenseBody,
+    /// The engine's state changed since `views` was filled.
+    views_stale: bool,
     game_over: bool,
     thinks: u64,
 }
@@ -194,6 +196,7 @@ impl<E: Engine> Session<E> {
                 objects: Vec::with_capacity(26),
             },
             sb: SenseBody::default(),
+            views_stale: true,
             game_over: false,
             thinks: 0,
         }
@@ -305,6 +308,7 @@ impl<E: Engine> Session<E> {
     /// A datagram arrived on `port` from `from`.
     pub fn handle(&mut self, port: Port, from: SocketAddr, data: &[u8]) {
         self.stats.received += 1;
+        self.views_stale = true;
         if data.len() > MAX_DATAGRAM {
             self.stats.dropped_oversized += 1;
             return;
@@ -699,8 +703,19 @@ impl<E: Engine> Session<E> {
         }
     }
 
+    /// Read the players from the engine unless nothing changed since the last read.
+    fn refresh_views(&mut self) {
+        if self.views_stale {
+            self.engine.players(&mut self.views);
+            self.seen.clear();
+            self.seen.extend(self.views.iter().map(|v| v.seen.clone()));
+            self.views_stale = false;
+        }
+    }
+
     fn player_pos(&mut self, side: Side, unum: u8) -> crate::percept::Vec2 {
-        self.engine.players(&mut self.views);
+        self.views_stale = true;
+        self.refresh_views();
         self.views
             .iter()
             .find(|v| v.seen.side == side && v.seen.unum == unum)
@@ -1053,6 +1068,7 @@ impl<E: Engine> Session<E> {
 
     fn step(&mut self) {
         self.engine.step();
+        self.views_stale = true;
         let sp = self.engine.server_params();
         let (inc, max) = (sp.hear_inc, sp.hear_max);
         for c in &mut self.clients {
@@ -1086,7 +1102,7 @@ impl<E: Engine> Session<E> {
     }
 
     fn sense_bodies(&mut self) {
-        self.engine.players(&mut self.views);
+        self.refresh_views();
         for i in 0..self.clients.len() {
             if self.clients[i].alive && matches!(self.clients[i].kind, Kind::Player { .. }) {
                 self.send_sense_body(i);
@@ -1177,10 +1193,22 @@ impl<E: Engine> Session<E> {
         if !self.clients.iter().any(wants) {
             return;
         }
-        self.engine.players(&mut self.views);
-        self.seen.clear();
-        self.seen.extend(self.views.iter().map(|v| v.seen.clone()));
-        let sp = self.engine.server_params().clone();
+        self.refresh_views();
+        let sp = self.engine.server_params();
+        let (qstep, qstep_l, vis_deg, vis_dist) = (
+            sp.quantize_step,
+            sp.quantize_step_l,
+            sp.visible_angle,
+            sp.visible_distance,
+        );
+        let fixed = [
+            CompactString::from(sp.fixed_teamname_l.as_str()),
+            CompactString::from(sp.fixed_teamname_r.as_str()),
+        ];
+        let names = [
+            CompactString::from(self.engine.team_name(Side::Left).unwrap_or("")),
+            CompactString::from(self.engine.team_name(Side::Right).unwrap_or("")),
+        ];
         let ball = self.engine.ball();
         let time = self.engine.time();
         for i in 0..self.clients.len() {
@@ -1206,19 +1234,28 @@ impl<E: Engine> Session<E> {
                 .engine
                 .player_types()
                 .get(v.type_id.max(0) as usize)
-                .map(|t| t.traits.clone())
-                .unwrap_or_default();
+                .map(|t| ObservationLengths::of(&t.traits))
+                .unwrap_or_else(|| ObservationLengths::of(&Default::default()));
+            let noise = self
+                .engine
+                .player_types()
+                .get(v.type_id.max(0) as usize)
+                .map(|t| {
+                    let t = &t.traits;
+                    (t.dist_noise_rate, t.focus_dist_noise_rate, t.land_dist_noise_rate, t.land_focus_dist_noise_rate)
+                })
+                .unwrap_or((0.0125, 0.0125, 0.00125, 0.00125));
             let model = if c.gaussian {
                 Model::Gaussian {
-                    dist_rate: traits.dist_noise_rate,
-                    focus_rate: traits.focus_dist_noise_rate,
-                    land_dist_rate: traits.land_dist_noise_rate,
-                    land_focus_rate: traits.land_focus_dist_noise_rate,
+                    dist_rate: noise.0,
+                    focus_rate: noise.1,
+                    land_dist_rate: noise.2,
+                    land_focus_rate: noise.3,
                 }
             } else {
                 Model::Quantize {
-                    dist_qstep: sp.quantize_step,
-                    land_qstep: sp.quantize_step_l,
+                    dist_qstep: qstep,
+                    land_qstep: qstep_l,
                 }
             };
             let viewer = Viewer {
@@ -1228,27 +1265,23 @@ impl<E: Engine> Session<E> {
                 vel: v.seen.vel,
                 body: v.seen.body,
                 neck: v.seen.neck,
-                visible_angle: visible_angle(&sp, v.view_width, c.synch_see),
+                visible_angle: visible_angle_of(vis_deg, v.view_width, c.synch_see),
                 model,
                 focus_point: if c.version >= 18 {
                     v.focus_point
                 } else {
                     v.seen.pos
                 },
-                lengths: ObservationLengths::of(&traits),
-                line_qstep: sp.quantize_step_l,
+                lengths: traits,
+                line_qstep: qstep_l,
             };
-            let names = [
-                self.engine.team_name(Side::Left).unwrap_or(""),
-                self.engine.team_name(Side::Right).unwrap_or(""),
-            ];
             let world = VisualWorld {
                 time,
                 ball,
                 players: &self.seen,
-                team_names: names,
-                fixed_names: [sp.fixed_teamname_l.as_str(), sp.fixed_teamname_r.as_str()],
-                visible_distance: sp.visible_distance,
+                team_names: [names[0].as_str(), names[1].as_str()],
+                fixed_names: [fixed[0].as_str(), fixed[1].as_str()],
+                visible_distance: vis_dist,
             };
             build_see(&viewer, &world, &mut self.rng, &mut self.see);
             self.scratch.clear();
@@ -1258,9 +1291,7 @@ impl<E: Engine> Session<E> {
     }
 
     fn fill_global(&mut self) {
-        self.engine.players(&mut self.views);
-        self.seen.clear();
-        self.seen.extend(self.views.iter().map(|v| v.seen.clone()));
+        self.refresh_views();
         let names = [
             self.engine.team_name(Side::Left).unwrap_or(""),
             self.engine.team_name(Side::Right).unwrap_or(""),

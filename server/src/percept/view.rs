@@ -23,7 +23,12 @@ pub const TIMEDELTA_MS: i32 = 10;
 /// up to 55.7 degrees off the head are seen; the v15 player at the same spot sees
 /// none past 45).
 pub fn visible_angle(params: &ServerParams, width: ViewWidth, synch_see: bool) -> f64 {
-    let base = deg2rad(params.visible_angle);
+    visible_angle_of(params.visible_angle, width, synch_see)
+}
+
+/// [`visible_angle`] from the `visible_angle` parameter (degrees) alone.
+pub fn visible_angle_of(visible_angle_deg: f64, width: ViewWidth, synch_see: bool) -> f64 {
+    let base = deg2rad(visible_angle_deg);
     let factor = match (width, synch_see) {
         (ViewWidth::Narrow, false) => 0.5,
         (ViewWidth::Normal, false) => 1.0,
