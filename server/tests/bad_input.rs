@@ -8,23 +8,23 @@ use std::time::Duration;
 use bridge::params::{PlayerParams, ServerParams};
 use proptest::prelude::*;
 use server::net::session::{Advance, MAX_DATAGRAMS_PER_CYCLE, Port, Session, SessionConfig};
-use server::net::standin::StandIn;
+use server::net::sim_engine::SimEngine;
 use server::net::{Server, ServerConfig};
 
-fn session() -> Session<StandIn> {
+fn session() -> Session<SimEngine> {
     let sp = ServerParams {
         synch_mode: true,
         coach_w_referee: true,
         ..ServerParams::default()
     };
-    Session::new(StandIn::new(sp, PlayerParams::default()), SessionConfig { seed: 3 })
+    Session::new(SimEngine::new(sp, PlayerParams::default(), 3).unwrap(), SessionConfig { seed: 3 })
 }
 
 fn addr(p: u16) -> SocketAddr {
     SocketAddr::from(([127, 0, 0, 1], p))
 }
 
-fn drain(s: &mut Session<StandIn>) -> Vec<(Port, SocketAddr, Vec<u8>)> {
+fn drain(s: &mut Session<SimEngine>) -> Vec<(Port, SocketAddr, Vec<u8>)> {
     let mut v = Vec::new();
     while let Some((p, a, b)) = s.poll_transmit() {
         v.push((p, a, b.to_vec()));
@@ -32,7 +32,7 @@ fn drain(s: &mut Session<StandIn>) -> Vec<(Port, SocketAddr, Vec<u8>)> {
     v
 }
 
-fn connect_player(s: &mut Session<StandIn>, from: u16) -> Port {
+fn connect_player(s: &mut Session<SimEngine>, from: u16) -> Port {
     s.handle(Port::Player, addr(from), b"(init Alpha (version 19))\0");
     let out = drain(s);
     assert!(out[0].2.starts_with(b"(init l "));
@@ -118,7 +118,7 @@ fn trainer_and_coach_errors_are_rcssservers() {
     let t = drain(&mut s)[0].0;
     s.handle(Port::Coach, addr(5200), b"(init Alpha (version 19))\0");
     let c = drain(&mut s)[0].0;
-    let reply = |s: &mut Session<StandIn>, p: Port, a: u16, m: &[u8]| {
+    let reply = |s: &mut Session<SimEngine>, p: Port, a: u16, m: &[u8]| {
         s.handle(p, addr(a), m);
         drain(s).into_iter().map(|o| String::from_utf8_lossy(&o.2).into_owned()).collect::<Vec<_>>()
     };
@@ -137,7 +137,7 @@ fn trainer_and_coach_errors_are_rcssservers() {
 #[test]
 fn trainer_needs_coach_mode() {
     let mut s = Session::new(
-        StandIn::new(ServerParams { synch_mode: true, ..ServerParams::default() }, PlayerParams::default()),
+        SimEngine::new(ServerParams { synch_mode: true, ..ServerParams::default() }, PlayerParams::default(), 1).unwrap(),
         SessionConfig { seed: 1 },
     );
     s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");

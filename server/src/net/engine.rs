@@ -3,9 +3,9 @@
 //! [`Engine`] is the set of calls the sessions make, mirroring `server/src/sim/API.md`
 //! (`add_player`, `apply_player_command`, `apply_trainer_command`,
 //! `apply_coach_command`, `step`, `drain_events`, and the state read for percepts).
-//! The front end is written against this trait only, so it runs on
-//! [`super::standin::StandIn`] (a small kinematic world of our own, used while
-//! `server::sim::World` is being written) and on the real core through an adapter.
+//! The front end is written against this trait only; [`super::sim_engine::SimEngine`]
+//! implements it over `server::sim::World`, and a test can drive the protocol layer
+//! over any other world.
 
 use bridge::params::{PlayerParams, PlayerType, ServerParams};
 use bridge::types::{PlayMode, RefereeMsg, Side, ViewQuality, ViewWidth};
@@ -74,4 +74,6 @@ pub trait Engine: Send {
     fn players(&self, out: &mut Vec<PlayerView>);
     /// `(check_ball)`: `in_field`, `goal_l`, `goal_r` or `out_of_field`.
     fn ball_position_info(&self) -> &'static str;
+    /// A goalie holds the ball (`Stadium::ballCatcher`).
+    fn ball_caught(&self) -> bool;
 }

@@ -4,9 +4,7 @@
 //! Module map:
 //! - [`bench`]: the 22-player + 2-coach loopback benchmark.
 //! - [`engine`]: the [`engine::Engine`] trait, the calls made on the simulation core.
-//! - [`sim_engine`]: the trait over the real core, `server::sim::World` (the default).
-//! - [`standin`]: a small kinematic world behind the same trait, for tests that need no
-//!   physics.
+//! - [`sim_engine`]: the trait over the simulation core, `server::sim::World`.
 //! - [`session`]: the sans-io protocol layer (handshakes, replies, timer, percepts out).
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
@@ -16,7 +14,6 @@ pub mod engine;
 pub mod server;
 pub mod session;
 pub mod sim_engine;
-pub mod standin;
 
 pub use server::{MatchResult, Server, ServerConfig};
 pub use session::{Port, Session, SessionConfig, Stats};

@@ -29,6 +29,7 @@ use compact_str::CompactString;
 use super::engine::{Engine, EngineEvent, PlayerView};
 use crate::percept::body::sense_body;
 use crate::percept::freeform::{Budget, Limits};
+use crate::percept::fullstate::{FsContext, FsPlayer, write_fullstate};
 use crate::percept::global::see_global;
 use crate::percept::hear::{self, AudioParams, Ear, Listener, Said};
 use crate::percept::observe::Model;
@@ -1103,12 +1104,61 @@ impl<E: Engine> Session<E> {
 
     fn sense_bodies(&mut self) {
         self.refresh_views();
+        let (fs_l, fs_r) = {
+            let sp = self.engine.server_params();
+            (sp.fullstate_l, sp.fullstate_r)
+        };
         for i in 0..self.clients.len() {
-            if self.clients[i].alive && matches!(self.clients[i].kind, Kind::Player { .. }) {
+            if !self.clients[i].alive {
+                continue;
+            }
+            if let Kind::Player { side, .. } = self.clients[i].kind {
                 self.send_sense_body(i);
+                if (side == Side::Left && fs_l) || (side == Side::Right && fs_r) {
+                    self.send_fullstate(i);
+                }
             }
         }
         self.deliver_audio();
+    }
+
+    /// `(fullstate ...)` right after the player's `sense_body`.
+    fn send_fullstate(&mut self, i: usize) {
+        let Kind::Player { side, unum } = self.clients[i].kind else {
+            return;
+        };
+        let Some(me) = self
+            .views
+            .iter()
+            .find(|v| v.seen.side == side && v.seen.unum == unum)
+        else {
+            return;
+        };
+        let players: Vec<FsPlayer<'_>> = self
+            .views
+            .iter()
+            .map(|v| FsPlayer {
+                seen: &v.seen,
+                body: &v.body,
+                type_id: v.type_id,
+            })
+            .collect();
+        let ctx = FsContext {
+            time: self.engine.time(),
+            play_mode: self.engine.play_mode(),
+            ball_caught: self.engine.ball_caught(),
+            score: self.engine.score(),
+            ball: self.engine.ball(),
+            players: &players,
+        };
+        let me = FsPlayer {
+            seen: &me.seen,
+            body: &me.body,
+            type_id: me.type_id,
+        };
+        self.scratch.clear();
+        write_fullstate(&ctx, &me, side, self.clients[i].version, &mut self.scratch);
+        self.push_scratch(i);
     }
 
     fn deliver_audio(&mut self) {

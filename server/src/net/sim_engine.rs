@@ -151,6 +151,7 @@ impl Engine for SimEngine {
                     view_width: p.view_width,
                     stamina: p.stamina,
                     effort: p.effort,
+                    recovery: p.recovery,
                     capacity: p.capacity,
                     pos: v(p.pos()),
                     vel: v(p.vel()),
@@ -202,5 +203,9 @@ impl Engine for SimEngine {
 
     fn ball_position_info(&self) -> &'static str {
         self.world.ball_pos_info().as_str()
+    }
+
+    fn ball_caught(&self) -> bool {
+        self.world.ball_catcher().is_some()
     }
 }

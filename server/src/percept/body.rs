@@ -6,7 +6,7 @@
 use bridge::body::{Arm, Collision, Focus, Foul, SenseBody, Tackle};
 use bridge::types::{ViewQuality, ViewWidth};
 
-use super::geom::{Vec2, normalize_angle, quantize, rad2ideg_round, rint};
+use super::geom::{Vec2, normalize_angle, quantize, rad2deg, rad2ideg_round};
 
 /// A player's own state, as `sense_body` reports it.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +15,8 @@ pub struct BodyState {
     pub view_width: ViewWidth,
     pub stamina: f64,
     pub effort: f64,
+    /// Recovery (not in `sense_body`; `fullstate` has it).
+    pub recovery: f64,
     pub capacity: f64,
     pub pos: Vec2,
     pub vel: Vec2,
@@ -98,12 +100,9 @@ pub fn sense_body(s: &BodyState, time: u32, version: u32, out: &mut SenseBody) {
         },
         collision: s.collision,
         foul: s.foul,
-        focus_point: (version >= 18).then(|| {
-            (
-                rint(s.focus_point.0 * 100.0) / 100.0,
-                f64::from(rad2ideg_round(s.focus_point.1)),
-            )
-        }),
+        // `SerializerPlayerStdv18::serializeFocusPoint`: the magnitude and
+        // `Rad2Deg` of the head-relative focus vector, unrounded.
+        focus_point: (version >= 18).then(|| (s.focus_point.0, rad2deg(s.focus_point.1))),
     };
 }
 
@@ -118,6 +117,7 @@ mod tests {
             view_width: ViewWidth::Normal,
             stamina: 8000.0,
             effort: 1.0,
+            recovery: 1.0,
             capacity: 130600.0,
             pos: Vec2::new(-10.0, 0.0),
             vel: Vec2::ZERO,

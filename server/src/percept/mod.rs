@@ -16,12 +16,14 @@
 //!   synch-mode timer schedule of rcssserver's `synctimer.cpp`.
 //! - [`body`]: the player's `sense_body`.
 //! - [`hear`]: `say` delivery, hear capacity, attention, ear.
-//! - [`global`]: `see_global` / `(ok look ...)` for coach and trainer, and `fullstate`.
+//! - [`global`]: `see_global` / `(ok look ...)` for coach and trainer.
+//! - [`fullstate`]: `(fullstate ...)` for `fullstate_l` / `fullstate_r`.
 //! - [`freeform`]: the online coach's freeform message budget.
 //!
 
 pub mod body;
 pub mod freeform;
+pub mod fullstate;
 pub mod geom;
 pub mod global;
 pub mod hear;

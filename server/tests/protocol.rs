@@ -1,0 +1,171 @@
+//! Protocol rules end to end on the sans-io session over the real simulation core,
+//! and the real-time loop over UDP.
+
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+use bridge::params::{PlayerParams, ServerParams};
+use server::net::session::{Advance, Port, Session, SessionConfig};
+use server::net::sim_engine::SimEngine;
+use server::net::{Server, ServerConfig};
+
+fn session_with(f: impl FnOnce(&mut ServerParams)) -> Session<SimEngine> {
+    let mut sp = ServerParams {
+        synch_mode: true,
+        coach_w_referee: true,
+        ..ServerParams::default()
+    };
+    f(&mut sp);
+    let engine = SimEngine::new(sp, PlayerParams::default(), 5).unwrap();
+    Session::new(engine, SessionConfig { seed: 5 })
+}
+
+fn addr(p: u16) -> SocketAddr {
+    SocketAddr::from(([127, 0, 0, 1], p))
+}
+
+fn out(s: &mut Session<SimEngine>) -> Vec<(Port, String)> {
+    let mut v = Vec::new();
+    while let Some((p, _, b)) = s.poll_transmit() {
+        let b = b.strip_suffix(b"\0").unwrap_or(b);
+        v.push((p, String::from_utf8_lossy(b).into_owned()));
+    }
+    v
+}
+
+fn init(s: &mut Session<SimEngine>, from: u16, msg: &str) -> Vec<(Port, String)> {
+    s.handle(Port::Player, addr(from), format!("{msg}\0").as_bytes());
+    out(s)
+}
+
+#[test]
+fn player_handshake_versions_and_team_rules() {
+    let mut s = session_with(|_| {});
+    let r = init(&mut s, 5000, "(init Alpha (version 19))");
+    assert_eq!(r[0].1, "(init l 1 before_kick_off)");
+    assert!(r[1].1.starts_with("(server_param (audio_cut_dist 50)"));
+    assert!(r[2].1.starts_with("(player_param "));
+    assert_eq!(r.iter().filter(|m| m.1.starts_with("(player_type ")).count(), 18);
+    assert_eq!(r.last().unwrap().1, "(ok synch_see)");
+    // A v15 client gets the v15 key set and no automatic synch_see.
+    let r = init(&mut s, 5001, "(init Alpha (version 15))");
+    assert_eq!(r[0].1, "(init l 2 before_kick_off)");
+    assert!(!r[1].1.contains("dist_noise_rate"));
+    assert!(r.iter().all(|m| m.1 != "(ok synch_see)"));
+    // Versions above 19 are served as 19; below 15 are refused.
+    let r = init(&mut s, 5002, "(init Alpha (version 21))");
+    assert_eq!(r[0].1, "(init l 3 before_kick_off)");
+    assert!(r[1].1.contains("dist_noise_rate"));
+    let r = init(&mut s, 5003, "(init Alpha (version 7))");
+    assert_eq!(r[0].1, "(error illegal_command_form)");
+    // Team names: 15 characters of [A-Za-z0-9_-] at most.
+    let r = init(&mut s, 5004, "(init ThisNameIsFarTooLong (version 19))");
+    assert_eq!(r[0].1, "(error illegal_teamname)");
+    // A second goalie, and a third team.
+    init(&mut s, 5005, "(init Alpha (version 19) (goalie))");
+    let r = init(&mut s, 5006, "(init Alpha (version 19) (goalie))");
+    assert!(r[0].1.starts_with("(error "), "{r:?}");
+    init(&mut s, 5007, "(init Beta (version 19))");
+    let r = init(&mut s, 5008, "(init Gamma (version 19))");
+    assert!(r[0].1.starts_with("(error no_more_team"), "{r:?}");
+}
+
+#[test]
+fn bye_reconnect_and_compression() {
+    let mut s = session_with(|_| {});
+    let r = init(&mut s, 5000, "(init Alpha (version 19))");
+    let p = r[0].0;
+    s.handle(p, addr(5000), b"(compression 6)\0");
+    let r = out(&mut s);
+    assert_eq!(r[0].1, "(ok compression 6)");
+    // From now on the server's datagrams are zlib streams.
+    s.handle(p, addr(5000), &bridge::compress::deflate(b"(score)\0", 6));
+    let (_, _, bytes) = s.poll_transmit().unwrap();
+    assert_eq!(bytes[0], 0x78);
+    let plain = bridge::compress::inflate(bytes).unwrap();
+    assert_eq!(plain, b"(score 0 0 0)\0");
+    while s.poll_transmit().is_some() {}
+    s.handle(p, addr(5000), &bridge::compress::deflate(b"(bye)\0", 6));
+    out(&mut s);
+    // The player's slot is free for a reconnect from another address.
+    s.handle(Port::Player, addr(5100), b"(reconnect Alpha 1)\0");
+    let r = out(&mut s);
+    assert_eq!(r[0].1, "(reconnect l before_kick_off)");
+    for bad in [&b"(reconnect Alpha 12)\0"[..], b"(reconnect Nobody 1)\0"] {
+        s.handle(Port::Player, addr(5101), bad);
+        let r = out(&mut s);
+        assert!(r[0].1.starts_with("(error "), "{:?}", r[0]);
+    }
+}
+
+#[test]
+fn fullstate_follows_sense_body_for_its_side() {
+    let mut s = session_with(|sp| sp.fullstate_l = true);
+    let p = init(&mut s, 5000, "(init Alpha (version 19))")[0].0;
+    let q = init(&mut s, 5001, "(init Beta (version 19))")[0].0;
+    s.advance();
+    s.handle(p, addr(5000), b"(done)\0");
+    s.handle(q, addr(5001), b"(done)\0");
+    out(&mut s);
+    assert_eq!(s.advance(), Advance::WaitDone);
+    let r = out(&mut s);
+    let left: Vec<&str> = r.iter().filter(|m| m.0 == p).map(|m| m.1.as_str()).collect();
+    let right: Vec<&str> = r.iter().filter(|m| m.0 == q).map(|m| m.1.as_str()).collect();
+    let sb = left.iter().position(|m| m.starts_with("(sense_body ")).unwrap();
+    assert!(left[sb + 1].starts_with("(fullstate 0 (pmode before_kick_off) (vmode high normal) (count "));
+    assert!(left[sb + 1].contains("((p l 1 0) -3 -37 0 0 0 0 0 0 (stamina 8000 1 1 130600))"));
+    assert!(right.iter().all(|m| !m.starts_with("(fullstate")));
+}
+
+#[test]
+fn coach_and_trainer_handshakes() {
+    let mut s = session_with(|_| {});
+    init(&mut s, 5000, "(init Alpha (version 19))");
+    s.handle(Port::Coach, addr(5200), b"(init Alpha (version 19))\0");
+    let r = out(&mut s);
+    assert_eq!(r[0].1, "(init l ok)");
+    assert_eq!(r.iter().filter(|m| m.1.starts_with("(player_type ")).count(), 18);
+    s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
+    let r = out(&mut s);
+    assert_eq!(r[0].1, "(init ok)");
+    s.handle(Port::Trainer, addr(5101), b"(init (version 19))\0");
+    let r = out(&mut s);
+    assert!(r[0].1.starts_with("(error "), "a second trainer: {r:?}");
+}
+
+#[test]
+fn real_time_mode_sends_sense_body_every_100_ms() {
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let sp = ServerParams {
+        synch_mode: false,
+        port: 0,
+        coach_port: 0,
+        olcoach_port: 0,
+        ..ServerParams::default()
+    };
+    let server = rt
+        .block_on(Server::bind(ServerConfig {
+            server: sp,
+            ..ServerConfig::default()
+        }))
+        .unwrap();
+    let (port, _, _) = server.ports();
+    let me = UdpSocket::bind("127.0.0.1:0").unwrap();
+    me.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+    me.send_to(b"(init Alpha (version 15))\0", addr(port)).unwrap();
+    let mut buf = vec![0u8; 65536];
+    let t0 = Instant::now();
+    let (mut sbs, mut sees, mut thinks) = (0, 0, 0);
+    while t0.elapsed() < Duration::from_millis(1000) {
+        let Ok((n, _)) = me.recv_from(&mut buf) else { break };
+        let m = &buf[..n];
+        sbs += usize::from(m.starts_with(b"(sense_body "));
+        sees += usize::from(m.starts_with(b"(see "));
+        thinks += usize::from(m.starts_with(b"(think)"));
+    }
+    let _ = rt.block_on(server.stop());
+    assert_eq!(thinks, 0, "no think in real-time mode");
+    assert!((8..=11).contains(&sbs), "sense_body every 100 ms: {sbs} in 1 s");
+    // Normal view without synch_see: a see every 150 ms.
+    assert!((5..=8).contains(&sees), "sees in 1 s: {sees}");
+}
