@@ -18,6 +18,8 @@
 //! - [`command`], player commands ([`PlayerCommand`]).
 //! - [`coach`], trainer and online-coach commands.
 //! - [`compress`], per-datagram zlib.
+//! - [`rcg`], game logs (`.rcg` v6 text, `ULG6`) and monitor show lines: typed records,
+//!   a decoder that reports bad lines and keeps going, byte-exact encoding.
 //! - [`check`], transcript-against-codec checking (for `lockerroom decode` and tests).
 //! - [`transcript`], the `<`/`>` transcript format of the fixtures.
 //! - [`connection`], the tokio UDP client (handshake, reply port, synch mode, reconnect).
@@ -33,6 +35,7 @@ pub mod field;
 mod lex;
 pub mod num;
 pub mod params;
+pub mod rcg;
 pub mod see;
 pub mod server_msg;
 pub mod transcript;
