@@ -16,15 +16,14 @@ fn main() {
         .enable_all()
         .build()
         .expect("runtime");
-    let run = || rt.block_on(server::net::bench::run(cycles, 1)).expect("bench");
-    let report = if trace {
+    if trace {
+        // Global, so that the server's own thread logs too.
         let sub = tracing_subscriber::fmt()
             .with_max_level(tracing::Level::TRACE)
             .with_writer(std::io::sink)
             .finish();
-        tracing::subscriber::with_default(sub, run)
-    } else {
-        run()
-    };
+        tracing::subscriber::set_global_default(sub).expect("subscriber");
+    }
+    let report = rt.block_on(server::net::bench::run(cycles, 1)).expect("bench");
     println!("logging {}: {report}", if trace { "on" } else { "off" });
 }

@@ -13,6 +13,7 @@
 use std::io;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket as StdSocket};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use bridge::params::{PlayerParams, ServerParams};
@@ -220,7 +221,7 @@ fn empty_result() -> MatchResult {
 
 type Incoming = (Port, SocketAddr, Vec<u8>);
 
-fn spawn_reader(sock: Arc<UdpSocket>, port: Port, tx: mpsc::Sender<Incoming>) {
+fn spawn_reader(sock: Arc<UdpSocket>, port: Port, tx: mpsc::Sender<Incoming>, dropped: Arc<AtomicU64>) {
     tokio::spawn(async move {
         let mut buf = vec![0u8; MAX_DATAGRAM + 1];
         loop {
@@ -228,8 +229,11 @@ fn spawn_reader(sock: Arc<UdpSocket>, port: Port, tx: mpsc::Sender<Incoming>) {
                 Ok((n, from)) => {
                     // A full queue means a flood: drop (the session counts its own
                     // per-client budget; this bound keeps memory flat).
-                    if tx.try_send((port, from, buf[..n].to_vec())).is_err() && tx.is_closed() {
-                        return;
+                    if tx.try_send((port, from, buf[..n].to_vec())).is_err() {
+                        if tx.is_closed() {
+                            return;
+                        }
+                        dropped.fetch_add(1, Ordering::Relaxed);
                     }
                 }
                 Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {}
@@ -247,6 +251,8 @@ struct Shell {
     sockets: Vec<StdSocket>,
     bind: IpAddr,
     tx: mpsc::Sender<Incoming>,
+    /// Datagrams the readers dropped because the queue was full (a flood).
+    queue_drops: Arc<AtomicU64>,
     send_errors: u64,
 }
 
@@ -270,7 +276,7 @@ impl Shell {
             });
             match sock {
                 Ok((recv, send)) => {
-                    spawn_reader(Arc::new(recv), Port::Client(i), self.tx.clone());
+                    spawn_reader(Arc::new(recv), Port::Client(i), self.tx.clone(), self.queue_drops.clone());
                     self.sockets.push(send);
                 }
                 Err(e) => {
@@ -316,6 +322,7 @@ async fn drive<E: Engine>(
         sockets: Vec::new(),
         bind,
         tx: tx.clone(),
+        queue_drops: Arc::new(AtomicU64::new(0)),
         send_errors: 0,
     };
     for (k, s) in socks.into_iter().enumerate() {
@@ -325,7 +332,7 @@ async fn drive<E: Engine>(
         match pair {
             Ok((recv, send)) => {
                 let port = [Port::Player, Port::Trainer, Port::Coach][k];
-                spawn_reader(Arc::new(recv), port, tx.clone());
+                spawn_reader(Arc::new(recv), port, tx.clone(), shell.queue_drops.clone());
                 shell.sockets.push(send);
             }
             Err(e) => tracing::error!("socket: {e}"),
@@ -395,13 +402,16 @@ async fn drive<E: Engine>(
         }
     }
     let (left, right, l, r, cycles) = session.result();
+    let mut stats = session.stats();
+    stats.dropped_flood += shell.queue_drops.load(Ordering::Relaxed);
+    stats.send_errors = shell.send_errors;
     MatchResult {
         left,
         right,
         score: (l, r),
         cycles,
         thinks: session.thinks(),
-        stats: session.stats(),
+        stats,
         cpu: thread_cpu_time().saturating_sub(cpu0),
         wall: started.elapsed(),
         game_over,

@@ -76,6 +76,8 @@ pub struct Stats {
     pub dropped_flood: u64,
     pub dropped_garbage: u64,
     pub missed_dones: u64,
+    /// Datagrams the socket layer could not send (filled in by the shell).
+    pub send_errors: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
