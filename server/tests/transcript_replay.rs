@@ -485,6 +485,54 @@ fn same_kinds_but(name: &str, got: &Received, exp: &Received, but: &[&str]) {
     assert!(bad.is_empty(), "{name}: {} windows differ:\n{}", bad.len(), bad.join("\n"));
 }
 
+/// Until the first noisy command (`turn`, `dash`, `kick`), a player's percepts are
+/// deterministic: `sense_body` must be byte-identical, and every `see` must list the
+/// same objects at the same distances and directions (change values are compared where
+/// both have them; between 20 and 40 m their presence is random).
+fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: usize) {
+    let see = |m: &[u8]| match bridge::ServerMessage::decode(m).map(|d| d.message) {
+        Ok(bridge::ServerMessage::See(s)) => Some(s),
+        _ => None,
+    };
+    let g6 = |v: f64| {
+        let mut o = Vec::new();
+        bridge::num::write_g6(&mut o, v);
+        String::from_utf8(o).unwrap()
+    };
+    let mut sees = 0;
+    for k in 0..windows {
+        let (a, b) = (&got.windows[k], &exp.windows[k]);
+        let sb = |w: &Vec<Vec<u8>>| {
+            w.iter()
+                .filter(|m| m.starts_with(b"(sense_body "))
+                .map(|m| String::from_utf8_lossy(m).into_owned())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(sb(a), sb(b), "{name}: sense_body in window {k}");
+        let sa: Vec<_> = a.iter().filter_map(|m| see(m)).collect();
+        let sb: Vec<_> = b.iter().filter_map(|m| see(m)).collect();
+        assert_eq!(sa.len(), sb.len(), "{name}: sees in window {k}");
+        for (x, y) in sa.iter().zip(&sb) {
+            sees += 1;
+            assert_eq!(x.time, y.time);
+            let names = |s: &bridge::See| s.objects.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
+            assert_eq!(names(x), names(y), "{name}: objects of the see in window {k}");
+            for (o, p) in x.objects.iter().zip(&y.objects) {
+                assert_eq!(
+                    (o.dist.map(g6), g6(o.dir)),
+                    (p.dist.map(g6), g6(p.dir)),
+                    "{name}: {:?} in window {k}",
+                    o.name
+                );
+                if let (Some(c), Some(d)) = (o.change, p.change) {
+                    assert_eq!((g6(c.0), g6(c.1)), (g6(d.0), g6(d.1)), "{name}: {:?}", o.name);
+                }
+            }
+        }
+    }
+    assert!(sees > 0, "{name}: no see compared");
+}
+
 fn report(runs: &[(String, Received, Received)]) {
     for (name, got, exp) in runs {
         eprintln!(
@@ -515,6 +563,8 @@ fn p19_player_and_trainer() {
     for (name, got, exp) in &runs {
         same_kinds(name, got, exp);
     }
+    // (done), (move -10 0), (done): the first (turn 30) comes in the fourth window.
+    same_bytes_until_noise("p19_single.player.txt", got, exp, 3);
 }
 
 #[test]
@@ -534,6 +584,7 @@ fn p15_player_and_trainer() {
     // through wide/narrow/normal changes and the switch to synch_see.
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
     assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+    same_bytes_until_noise(name, got, exp, 3);
     // Hear and change_player_type come from the trainer, replayed from p19's run.
     same_kinds_but(name, got, exp, &["hear", "change_player_type"]);
     assert_eq!(got.hears(), exp.hears(), "{name}: hear messages");
@@ -548,6 +599,7 @@ fn compression_player() {
     assert_eq!(got.replies(), exp.replies());
     assert_eq!(got.count_in(200, b"(sense_body "), exp.count_in(200, b"(sense_body "));
     same_kinds(name, got, exp);
+    same_bytes_until_noise(name, got, exp, 1);
 }
 
 #[test]
