@@ -489,7 +489,7 @@ fn same_kinds_but(name: &str, got: &Received, exp: &Received, but: &[&str]) {
 /// deterministic: `sense_body` must be byte-identical, and every `see` must list the
 /// same objects at the same distances and directions (change values are compared where
 /// both have them; between 20 and 40 m their presence is random).
-fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: usize) {
+fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: std::ops::Range<usize>) {
     let see = |m: &[u8]| match bridge::ServerMessage::decode(m).map(|d| d.message) {
         Ok(bridge::ServerMessage::See(s)) => Some(s),
         _ => None,
@@ -500,7 +500,7 @@ fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: u
         String::from_utf8(o).unwrap()
     };
     let mut sees = 0;
-    for k in 0..windows {
+    for k in windows {
         let (a, b) = (&got.windows[k], &exp.windows[k]);
         let sb = |w: &Vec<Vec<u8>>| {
             w.iter()
@@ -564,7 +564,7 @@ fn p19_player_and_trainer() {
         same_kinds(name, got, exp);
     }
     // (done), (move -10 0), (done): the first (turn 30) comes in the fourth window.
-    same_bytes_until_noise("p19_single.player.txt", got, exp, 3);
+    same_bytes_until_noise("p19_single.player.txt", got, exp, 0..3);
 }
 
 #[test]
@@ -584,7 +584,7 @@ fn p15_player_and_trainer() {
     // through wide/narrow/normal changes and the switch to synch_see.
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
     assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
-    same_bytes_until_noise(name, got, exp, 3);
+    same_bytes_until_noise(name, got, exp, 0..3);
     // Hear and change_player_type come from the trainer, replayed from p19's run.
     same_kinds_but(name, got, exp, &["hear", "change_player_type"]);
     assert_eq!(got.hears(), exp.hears(), "{name}: hear messages");
@@ -599,7 +599,7 @@ fn compression_player() {
     assert_eq!(got.replies(), exp.replies());
     assert_eq!(got.count_in(200, b"(sense_body "), exp.count_in(200, b"(sense_body "));
     same_kinds(name, got, exp);
-    same_bytes_until_noise(name, got, exp, 1);
+    same_bytes_until_noise(name, got, exp, 0..1);
 }
 
 #[test]
@@ -643,6 +643,11 @@ fn teams_run() {
         &["server::coach_w_referee=true"],
     );
     report(&runs);
+    // Once all six are on the field and before anybody moves, the players' sees
+    // (teammates, opponents, the close (P) behind) are deterministic.
+    for (name, got, exp) in runs.iter().take(2) {
+        same_bytes_until_noise(name, got, exp, 1..3);
+    }
     for (name, got, exp) in &runs {
         check_handshake(name, got, exp);
         assert_eq!(got.replies(), exp.replies(), "{name}");
