@@ -1,0 +1,381 @@
+//! With the ball: dribble, shoot, pass, clear, hold, kick-off.
+
+use crate::world::geom::{Vec2, angle_diff, dir_deg, norm_deg, polar, v2};
+use crate::world::intercept::{InterceptConfig, reach_point};
+use crate::world::motion::{ball_cycles_to_travel, ball_first_speed_for, ball_travel, kick_rate};
+use crate::world::{BodyCommand, PlayerState, Team, WorldState};
+
+use super::intercept::Intercept;
+use super::kick::{KickSpeed, KickTo, StopBall};
+use super::{Outcome, Unable};
+
+fn kickable(w: &WorldState) -> Result<(), Unable> {
+    let me = w.me();
+    let b = w.ball().ok_or(Unable::BallUnknown)?;
+    if (b.pos.value - me.pos).norm() > w.params().kickable_area(&me.ptype) {
+        return Err(Unable::BallNotKickable);
+    }
+    Ok(())
+}
+
+/// Dribble: kick the ball a few metres ahead in a direction, then follow it
+/// (intercept) until it is kickable again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dribble {
+    /// Global direction, degrees.
+    pub dir: f64,
+    /// How far ahead each kick puts the ball (default 3 m).
+    pub kick_distance: f64,
+}
+
+impl Dribble {
+    pub fn new(dir: f64) -> Dribble {
+        Dribble {
+            dir: norm_deg(dir),
+            kick_distance: 3.0,
+        }
+    }
+    pub fn kick_distance(mut self, m: f64) -> Dribble {
+        self.kick_distance = m.clamp(0.5, 15.0);
+        self
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        match kickable(w) {
+            Err(Unable::BallNotKickable) => return Intercept::new().execute(w),
+            Err(e) => return Outcome::Unable(e),
+            Ok(()) => {}
+        }
+        let me = w.me();
+        let sp = &w.params().server;
+        // Facing away from the dribble: a short kick, so the turn that follows does not
+        // lose the ball.
+        let off = angle_diff(me.body, self.dir);
+        let d = if off > 60.0 { self.kick_distance.min(1.5) } else { self.kick_distance };
+        let target = me.pos + polar(d, self.dir);
+        // The ball should be at the target when I am: my cycles to get there.
+        let mut cfg = InterceptConfig::kickable(sp, &me.ptype, 0.3);
+        cfg.max_cycles = 30;
+        let mut mover = w.self_mover();
+        mover.body = Some(if off > 60.0 { me.body } else { self.dir });
+        let n = reach_point(sp, &mover, target, &cfg).map_or(4, |p| p.cycles()).clamp(2, 20);
+        let dist = (target - w.ball().map_or(me.pos, |b| b.pos.value)).norm();
+        // v0 covering `dist` in n cycles: dist = v0 (1 - q^n) / (1 - q).
+        let unit = ball_travel(sp, 1.0, n);
+        let v0 = if unit > 0.0 { dist / unit } else { 1.0 };
+        let kick = KickTo::new(target, KickSpeed::Initial(v0.min(sp.ball_speed_max))).max_kicks(2);
+        match kick.execute(w) {
+            Outcome::Act { body, .. } => Outcome::last(body),
+            other => other,
+        }
+    }
+}
+
+/// A shot target and its score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShotTarget {
+    pub point: Vec2,
+    /// The smallest angle (degrees, from the ball) between the shot line and an
+    /// opponent in front of the goal (the goalie counts double): larger is safer.
+    pub score: f64,
+}
+
+/// The best point of their goal to shoot at: along the goal mouth (0.7 m inside the
+/// posts), the one with the widest angle to the goalie and the other opponents between
+/// the ball and the goal line (CMUnited's shoot to the best corner).
+pub fn best_shot_target(w: &WorldState) -> Option<ShotTarget> {
+    let b = w.ball()?.pos.value;
+    let goal = w.their_goal();
+    let half = w.field().goal_half_width - 0.7;
+    let s = w.our_sign();
+    let mut best: Option<ShotTarget> = None;
+    let steps = 16;
+    for i in 0..=steps {
+        let y = -half + 2.0 * half * f64::from(i) / f64::from(steps);
+        let t = v2(goal.x, y);
+        let shot_dir = dir_deg(t - b);
+        let shot_len = (t - b).norm();
+        let mut score = 90.0f64;
+        for o in w.opponents() {
+            let rel = o.pos.value - b;
+            // Only those between the ball and the goal line.
+            if rel.x * s <= 0.0 || rel.norm() > shot_len + 3.0 {
+                continue;
+            }
+            let a = angle_diff(dir_deg(rel), shot_dir);
+            let a = if o.goalie { a * 0.5 } else { a };
+            score = score.min(a);
+        }
+        // Ties: the corner (far from the centre) is harder for a goalie to reach.
+        let score = score + 0.01 * y.abs();
+        if best.is_none_or(|bt| score > bt.score) {
+            best = Some(ShotTarget { point: t, score });
+        }
+    }
+    best
+}
+
+/// Shoot at the best point of their goal at full speed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Shoot {
+    /// At most this many kicks (default 2: a positioning kick when the ball is badly
+    /// placed; 1 for a one-touch shot).
+    pub max_kicks: Option<u8>,
+}
+
+impl Shoot {
+    pub fn new() -> Shoot {
+        Shoot { max_kicks: None }
+    }
+    pub fn max_kicks(mut self, n: u8) -> Shoot {
+        self.max_kicks = Some(n.clamp(1, 3));
+        self
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if let Err(e) = kickable(w) {
+            return Outcome::Unable(e);
+        }
+        let Some(t) = best_shot_target(w) else {
+            return Outcome::Unable(Unable::NoTarget);
+        };
+        // An opponent within reach of the ball: no time for a positioning kick.
+        let b = w.ball().map_or(w.me().pos, |b| b.pos.value);
+        let pressed = w
+            .nearest_opponent_to(b)
+            .is_some_and(|o| (o.pos.value - b).norm() < 2.5);
+        let kicks = self.max_kicks.unwrap_or(if pressed { 1 } else { 2 });
+        KickTo::new(t.point, KickSpeed::Max).max_kicks(kicks).execute(w)
+    }
+}
+
+/// Where to pass to a receiver at `pos` moving with the (post-decay) velocity `vel`,
+/// so that the ball arrives with `arrival` speed: the point it will have run to when
+/// the ball gets there (a running player covers `vel / player_decay` per cycle), by
+/// fixed-point iteration on the ball's travel time.
+pub fn lead_point(w: &WorldState, from: Vec2, pos: Vec2, vel: Vec2, arrival: f64) -> Vec2 {
+    let sp = &w.params().server;
+    let decay = w.params().player_type(0).player_decay.max(0.05);
+    let run = vel / decay;
+    let run = if run.norm() > 1.05 { run * (1.05 / run.norm()) } else { run };
+    let mut t = pos;
+    for _ in 0..4 {
+        let dist = (t - from).norm();
+        let v0 = ball_first_speed_for(sp, dist, arrival).min(sp.ball_speed_max);
+        let n = ball_cycles_to_travel(sp, v0, dist).unwrap_or(20).min(30);
+        t = pos + run * f64::from(n);
+    }
+    w.field().clamp_to_pitch(t, 1.0)
+}
+
+/// Pass to a teammate (leading it by its velocity) or to a point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pass {
+    pub to: PassTarget,
+    /// The ball's speed at the receiver (default 1.2 m/cycle).
+    pub arrival_speed: f64,
+    pub max_kicks: u8,
+}
+
+/// Whom or where to pass to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PassTarget {
+    Player(u8),
+    Point(Vec2),
+}
+
+impl Pass {
+    pub fn to_player(unum: u8) -> Pass {
+        Pass {
+            to: PassTarget::Player(unum),
+            arrival_speed: 1.2,
+            max_kicks: 2,
+        }
+    }
+    pub fn to_point(p: Vec2) -> Pass {
+        Pass {
+            to: PassTarget::Point(p),
+            arrival_speed: 1.2,
+            max_kicks: 2,
+        }
+    }
+    pub fn arrival_speed(mut self, v: f64) -> Pass {
+        self.arrival_speed = v.clamp(0.0, 3.0);
+        self
+    }
+    pub fn max_kicks(mut self, n: u8) -> Pass {
+        self.max_kicks = n.clamp(1, 3);
+        self
+    }
+
+    /// The point the ball is kicked to.
+    pub fn target(&self, w: &WorldState) -> Option<Vec2> {
+        let from = w.ball()?.pos.value;
+        match self.to {
+            PassTarget::Point(p) => Some(p),
+            PassTarget::Player(u) => {
+                let r: &PlayerState = w.teammate(u)?;
+                Some(lead_point(w, from, r.pos.value, r.vel_or_zero(), self.arrival_speed))
+            }
+        }
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if let Err(e) = kickable(w) {
+            return Outcome::Unable(e);
+        }
+        let Some(t) = self.target(w) else {
+            return Outcome::Unable(Unable::NoTarget);
+        };
+        KickTo::new(t, KickSpeed::Arrival(self.arrival_speed))
+            .max_kicks(self.max_kicks)
+            .execute(w)
+    }
+}
+
+/// Clear: kick hard and far up-field, towards the nearer touch line, in the direction
+/// with the most room between opponents.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Clear;
+
+impl Clear {
+    pub fn new() -> Clear {
+        Clear
+    }
+
+    /// The direction (global degrees) of the clearance.
+    pub fn direction(w: &WorldState) -> Option<f64> {
+        let b = w.ball()?.pos.value;
+        let ob = w.to_ours(b);
+        // Up-field, bent towards the nearer touch line.
+        let side = if ob.y.abs() < 1.0 {
+            // The side with fewer opponents.
+            let (l, r) = w.opponents().fold((0, 0), |(l, r), o| {
+                if w.to_ours(o.pos.value).y < 0.0 { (l + 1, r) } else { (l, r + 1) }
+            });
+            if l <= r { -1.0 } else { 1.0 }
+        } else {
+            ob.y.signum()
+        };
+        let mut best: Option<(f64, f64)> = None;
+        for k in 0..=8 {
+            // 0 (straight up-field) to 60 degrees towards the line.
+            let a_ours = side * f64::from(k) * 7.5;
+            let a = w.from_ours_angle(a_ours);
+            let mut room = 60.0f64;
+            for o in w.opponents() {
+                let rel = o.pos.value - b;
+                if rel.norm() > 25.0 {
+                    continue;
+                }
+                room = room.min(angle_diff(dir_deg(rel), a));
+            }
+            // Aiming out of the pitch is no clearance: keep the landing point inside.
+            let land = b + polar(30.0, a);
+            let inside = w.to_ours(land).y.abs() < w.field().half_width + 2.0;
+            let score = room + if inside { 0.0 } else { -30.0 } - f64::from(k) * 0.5;
+            if best.is_none_or(|(s, _)| score > s) {
+                best = Some((score, a));
+            }
+        }
+        best.map(|(_, a)| a)
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if let Err(e) = kickable(w) {
+            return Outcome::Unable(e);
+        }
+        let Some(a) = Clear::direction(w) else {
+            return Outcome::Unable(Unable::BallUnknown);
+        };
+        let b = w.ball().map_or(w.me().pos, |b| b.pos.value);
+        KickTo::new(b + polar(40.0, a), KickSpeed::Max).max_kicks(1).execute(w)
+    }
+}
+
+/// Hold the ball: keep it in my kickable area on the far side from the nearest
+/// opponent (in front of me when no opponent is near).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HoldBall;
+
+impl HoldBall {
+    pub fn new() -> HoldBall {
+        HoldBall
+    }
+
+    /// Where the ball should be relative to me.
+    fn spot(w: &WorldState) -> Vec2 {
+        let me = w.me();
+        let p = w.params();
+        let d = p.kickable_area(&me.ptype) * 0.6 + (me.ptype.player_size + p.server.ball_size) * 0.4;
+        let away = w
+            .nearest_opponent_to(me.pos)
+            .filter(|o| (o.pos.value - me.pos).norm() < 6.0)
+            .map(|o| dir_deg(me.pos - o.pos.value));
+        polar(d, away.unwrap_or(me.body))
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if let Err(e) = kickable(w) {
+            return Outcome::Unable(e);
+        }
+        let me = w.me();
+        let sp = &w.params().server;
+        let Some(ball) = w.ball() else {
+            return Outcome::Unable(Unable::BallUnknown);
+        };
+        let rel = Self::spot(w);
+        let me_next = me.pos + me.vel;
+        let want = me_next + rel;
+        let (b, v) = (ball.pos.value, ball.vel_or_zero());
+        if (b + v - want).norm() < 0.15 && v.norm() < 0.1 {
+            return Outcome::Done;
+        }
+        // Kick so the ball is at the spot next cycle: its new velocity is the step.
+        let a = want - b - v;
+        let rate = kick_rate(sp, &me.ptype, b - me.pos, me.body);
+        if rate > 0.0 && a.norm() <= (sp.maxpower * rate).min(sp.ball_accel_max) {
+            return Outcome::act(BodyCommand::Kick {
+                power: (a.norm() / rate).min(sp.maxpower),
+                dir: norm_deg(dir_deg(a) - me.body),
+            });
+        }
+        StopBall::new().execute(w)
+    }
+}
+
+/// Our kick-off: the first touch, a kick to `target` (a teammate's position, usually
+/// just behind the centre line) arriving at 1 m/cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KickOff {
+    pub target: Vec2,
+}
+
+impl KickOff {
+    pub fn new(target: Vec2) -> KickOff {
+        KickOff { target }
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if !w.game().is_our_kick_off() {
+            return Outcome::Unable(Unable::NotOurKickOff);
+        }
+        match kickable(w) {
+            Err(Unable::BallNotKickable) => {
+                // Walk up to the ball (it is still on the centre spot).
+                let b = w.ball().map_or(Vec2::zeros(), |b| b.pos.value);
+                super::body::GoTo::new(b).tolerance(0.6).execute(w)
+            }
+            Err(e) => Outcome::Unable(e),
+            Ok(()) => KickTo::new(self.target, KickSpeed::Arrival(1.0)).max_kicks(2).execute(w),
+        }
+    }
+}
+
+/// No opponent is believed within `width` of the segment `from`-`to` (a pass lane).
+pub fn lane_is_free(w: &WorldState, from: Vec2, to: Vec2, width: f64) -> bool {
+    !w.players().any(|p| {
+        p.team == Some(Team::Theirs)
+            && crate::world::geom::dist_to_segment(p.pos.value, from, to) < width
+    })
+}
