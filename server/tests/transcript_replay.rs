@@ -110,7 +110,7 @@ impl Received {
                 w.iter()
                     .map(|m| {
                         let s = String::from_utf8_lossy(m);
-                        let end = s.find(|c: char| c == ' ' || c == ')').unwrap_or(s.len());
+                        let end = s.find([' ', ')']).unwrap_or(s.len());
                         s[1.min(s.len())..end].to_string()
                     })
                     .collect()
@@ -125,8 +125,7 @@ impl Received {
             .filter(|m| m.starts_with(b"(hear "))
             .map(|m| {
                 let s = String::from_utf8_lossy(m);
-                let rest = s.splitn(3, ' ').nth(2).unwrap_or("").to_string();
-                rest
+                s.splitn(3, ' ').nth(2).unwrap_or("").to_string()
             })
             .collect()
     }
@@ -148,7 +147,6 @@ struct Client {
     name: String,
     port: u16,
     sock: UdpSocket,
-    init: Vec<u8>,
     segments: std::vec::IntoIter<Segment>,
     expected: Received,
     got: Received,
@@ -321,7 +319,6 @@ fn replay_to_end(
             name,
             port,
             sock,
-            init,
             segments: segments.into_iter(),
             expected,
             got: Received::default(),
