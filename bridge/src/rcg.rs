@@ -810,7 +810,7 @@ fn write_params(
 
 fn write_pair(out: &mut Vec<u8>, k: &str, v: &str) {
     out.push(b'(');
-    out.extend_from_slice(k.as_bytes());
+    to_latin1(k, out);
     out.push(b' ');
     to_latin1(v, out);
     out.push(b')');

@@ -1,5 +1,7 @@
 //! Property tests of the `.rcg` decoder: random bytes and mutated fixture lines never
-//! make it panic, and every record it accepts encodes to a line it decodes the same.
+//! make it panic, and every record it accepts encodes to a line that decodes and
+//! encodes to the same bytes (numbers past 6 significant digits are rounded once, as
+//! `%g` rounds them).
 
 use bridge::rcg;
 use proptest::prelude::*;
@@ -16,10 +18,14 @@ fn fixture_lines() -> Vec<Vec<u8>> {
 
 fn check(line: &[u8]) {
     if let Ok(Some(r)) = rcg::decode_line(line) {
-        let mut out = Vec::new();
-        r.encode(&mut out);
-        let again = rcg::decode_line(&out);
-        assert_eq!(again, Ok(Some(r)), "re-decoding {}", String::from_utf8_lossy(&out));
+        let mut once = Vec::new();
+        r.encode(&mut once);
+        let Ok(Some(again)) = rcg::decode_line(&once) else {
+            panic!("own encoding does not decode: {}", String::from_utf8_lossy(&once));
+        };
+        let mut twice = Vec::new();
+        again.encode(&mut twice);
+        assert!(once == twice, "not a fixed point: {}", String::from_utf8_lossy(&once));
     }
 }
 
