@@ -1,15 +1,17 @@
 //! With the ball: dribble, shoot, pass, clear, hold, kick-off.
 
-use crate::world::geom::{Vec2, angle_diff, dir_deg, norm_deg, polar, v2};
+use crate::world::geom::{Vec2, angle_diff, dir_deg, norm_deg, polar};
 use crate::world::intercept::{InterceptConfig, reach_point};
-use crate::world::motion::{ball_cycles_to_travel, ball_first_speed_for, ball_travel, kick_rate};
-use crate::world::{BodyCommand, PlayerState, Team, WorldState};
+use crate::world::motion::{ball_travel, kick_rate};
+use crate::world::{BodyCommand, Team, WorldState};
 
 use super::intercept::Intercept;
+pub use super::pass::{Pass, PassTarget};
+pub use super::shoot::Shoot;
 use super::kick::{KickSpeed, KickTo, StopBall};
 use super::{Outcome, Unable};
 
-fn kickable(w: &WorldState) -> Result<(), Unable> {
+pub(crate) fn kickable(w: &WorldState) -> Result<(), Unable> {
     let me = w.me();
     let b = w.ball().ok_or(Unable::BallUnknown)?;
     if (b.pos.value - me.pos).norm() > w.params().kickable_area(&me.ptype) {
@@ -68,168 +70,6 @@ impl Dribble {
             Outcome::Act { body, .. } => Outcome::last(body),
             other => other,
         }
-    }
-}
-
-/// A shot target and its score.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShotTarget {
-    pub point: Vec2,
-    /// The smallest angle (degrees, from the ball) between the shot line and an
-    /// opponent in front of the goal (the goalie counts double): larger is safer.
-    pub score: f64,
-}
-
-/// The best point of their goal to shoot at: along the goal mouth (0.7 m inside the
-/// posts), the one with the widest angle to the goalie and the other opponents between
-/// the ball and the goal line (CMUnited's shoot to the best corner).
-pub fn best_shot_target(w: &WorldState) -> Option<ShotTarget> {
-    let b = w.ball()?.pos.value;
-    let goal = w.their_goal();
-    let half = w.field().goal_half_width - 0.7;
-    let s = w.our_sign();
-    let mut best: Option<ShotTarget> = None;
-    let steps = 16;
-    for i in 0..=steps {
-        let y = -half + 2.0 * half * f64::from(i) / f64::from(steps);
-        let t = v2(goal.x, y);
-        let shot_dir = dir_deg(t - b);
-        let shot_len = (t - b).norm();
-        let mut score = 90.0f64;
-        for o in w.opponents() {
-            let rel = o.pos.value - b;
-            // Only those between the ball and the goal line.
-            if rel.x * s <= 0.0 || rel.norm() > shot_len + 3.0 {
-                continue;
-            }
-            let a = angle_diff(dir_deg(rel), shot_dir);
-            let a = if o.goalie { a * 0.5 } else { a };
-            score = score.min(a);
-        }
-        // Ties: the corner (far from the centre) is harder for a goalie to reach.
-        let score = score + 0.01 * y.abs();
-        if best.is_none_or(|bt| score > bt.score) {
-            best = Some(ShotTarget { point: t, score });
-        }
-    }
-    best
-}
-
-/// Shoot at the best point of their goal at full speed.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Shoot {
-    /// At most this many kicks (default 2: a positioning kick when the ball is badly
-    /// placed; 1 for a one-touch shot).
-    pub max_kicks: Option<u8>,
-}
-
-impl Shoot {
-    pub fn new() -> Shoot {
-        Shoot { max_kicks: None }
-    }
-    pub fn max_kicks(mut self, n: u8) -> Shoot {
-        self.max_kicks = Some(n.clamp(1, 3));
-        self
-    }
-
-    pub fn execute(&self, w: &WorldState) -> Outcome {
-        if let Err(e) = kickable(w) {
-            return Outcome::Unable(e);
-        }
-        let Some(t) = best_shot_target(w) else {
-            return Outcome::Unable(Unable::NoTarget);
-        };
-        // An opponent within reach of the ball: no time for a positioning kick.
-        let b = w.ball().map_or(w.me().pos, |b| b.pos.value);
-        let pressed = w
-            .nearest_opponent_to(b)
-            .is_some_and(|o| (o.pos.value - b).norm() < 2.5);
-        let kicks = self.max_kicks.unwrap_or(if pressed { 1 } else { 2 });
-        KickTo::new(t.point, KickSpeed::Max).max_kicks(kicks).execute(w)
-    }
-}
-
-/// Where to pass to a receiver at `pos` moving with the (post-decay) velocity `vel`,
-/// so that the ball arrives with `arrival` speed: the point it will have run to when
-/// the ball gets there (a running player covers `vel / player_decay` per cycle), by
-/// fixed-point iteration on the ball's travel time.
-pub fn lead_point(w: &WorldState, from: Vec2, pos: Vec2, vel: Vec2, arrival: f64) -> Vec2 {
-    let sp = &w.params().server;
-    let decay = w.params().player_type(0).player_decay.max(0.05);
-    let run = vel / decay;
-    let run = if run.norm() > 1.05 { run * (1.05 / run.norm()) } else { run };
-    let mut t = pos;
-    for _ in 0..4 {
-        let dist = (t - from).norm();
-        let v0 = ball_first_speed_for(sp, dist, arrival).min(sp.ball_speed_max);
-        let n = ball_cycles_to_travel(sp, v0, dist).unwrap_or(20).min(30);
-        t = pos + run * f64::from(n);
-    }
-    w.field().clamp_to_pitch(t, 1.0)
-}
-
-/// Pass to a teammate (leading it by its velocity) or to a point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pass {
-    pub to: PassTarget,
-    /// The ball's speed at the receiver (default 1.2 m/cycle).
-    pub arrival_speed: f64,
-    pub max_kicks: u8,
-}
-
-/// Whom or where to pass to.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PassTarget {
-    Player(u8),
-    Point(Vec2),
-}
-
-impl Pass {
-    pub fn to_player(unum: u8) -> Pass {
-        Pass {
-            to: PassTarget::Player(unum),
-            arrival_speed: 1.2,
-            max_kicks: 2,
-        }
-    }
-    pub fn to_point(p: Vec2) -> Pass {
-        Pass {
-            to: PassTarget::Point(p),
-            arrival_speed: 1.2,
-            max_kicks: 2,
-        }
-    }
-    pub fn arrival_speed(mut self, v: f64) -> Pass {
-        self.arrival_speed = v.clamp(0.0, 3.0);
-        self
-    }
-    pub fn max_kicks(mut self, n: u8) -> Pass {
-        self.max_kicks = n.clamp(1, 3);
-        self
-    }
-
-    /// The point the ball is kicked to.
-    pub fn target(&self, w: &WorldState) -> Option<Vec2> {
-        let from = w.ball()?.pos.value;
-        match self.to {
-            PassTarget::Point(p) => Some(p),
-            PassTarget::Player(u) => {
-                let r: &PlayerState = w.teammate(u)?;
-                Some(lead_point(w, from, r.pos.value, r.vel_or_zero(), self.arrival_speed))
-            }
-        }
-    }
-
-    pub fn execute(&self, w: &WorldState) -> Outcome {
-        if let Err(e) = kickable(w) {
-            return Outcome::Unable(e);
-        }
-        let Some(t) = self.target(w) else {
-            return Outcome::Unable(Unable::NoTarget);
-        };
-        KickTo::new(t, KickSpeed::Arrival(self.arrival_speed))
-            .max_kicks(self.max_kicks)
-            .execute(w)
     }
 }
 

@@ -101,11 +101,8 @@ impl Catch {
 
 /// Whether I hold the ball after a catch (our free kick after `goalie_catch_ball`).
 fn holding(w: &WorldState) -> bool {
-    let g = w.game();
-    w.me().goalie
-        && g.goalie_caught == Some(Who::Us)
-        && g.mode().kind == ModeKind::FreeKick
-        && g.mode().who == Some(Who::Us)
+    let m = w.game().mode();
+    w.me().goalie && m.kind == ModeKind::GoalieCatch && m.who == Some(Who::Us)
 }
 
 /// After a catch: `(move)` with the ball to a point inside our penalty area (at most

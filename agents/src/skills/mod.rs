@@ -13,7 +13,9 @@
 //! - [`body`]: turn to a point or angle, go to a point with stamina management.
 //! - [`intercept`]: the analytic ball interception.
 //! - [`kick`]: kick to a point at a wanted speed (multi-kick), stop the ball.
-//! - [`ball`]: dribble, shoot, pass, clear, hold, kick-off.
+//! - [`ball`]: dribble, clear, hold, kick-off (and the re-exported pass and shoot).
+//! - [`pass`]: pass to a teammate (leading it) or a point.
+//! - [`shoot`]: the best point of their goal, and the shot.
 //! - [`goalie`]: positioning, catch, moves with the ball, kick-out.
 //! - [`neck`]: neck and view control, searching for the ball.
 
@@ -23,8 +25,12 @@ pub mod goalie;
 pub mod intercept;
 pub mod kick;
 pub mod neck;
+pub mod pass;
+pub mod shoot;
 
-pub use ball::{Clear, Dribble, HoldBall, KickOff, Pass, Shoot};
+pub use ball::{Clear, Dribble, HoldBall, KickOff};
+pub use pass::{Pass, PassTarget};
+pub use shoot::{Shoot, ShotTarget};
 pub use body::{GoTo, StaminaPolicy, TurnTo, dash_power_for_stamina};
 pub use goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
 pub use intercept::{Intercept, InterceptPlan};

@@ -23,11 +23,16 @@ pub enum ModeKind {
     GoalKick,
     /// `goal_l`/`goal_r`: after a goal, before the kick-off (`who` scored).
     AfterGoal,
-    /// `offside_l`: the side that was offside (the free kick goes to the other side).
+    /// `offside_l`: the left team was offside; `who` is the side the restart (the
+    /// free kick that follows) belongs to, i.e. the other one.
     Offside,
-    /// A foul or fault by `who` (charge, push, multiple attack, ball out, back pass,
-    /// free-kick fault, catch fault, illegal defense); the free kick follows.
+    /// A foul or fault (charge, push, multiple attack, ball out, back pass, free-kick
+    /// fault, catch fault, illegal defense) by the side the mode names; `who` is the
+    /// side the restart belongs to, i.e. the other one.
     Foul,
+    /// The goalie of `who` caught the ball and holds it (rcssserver's `free_kick` of
+    /// its side after `goalie_catch_ball_l`/`_r`, until the kick).
+    GoalieCatch,
     /// A penalty shoot-out phase (setup, ready, taken, miss, score).
     Penalty,
     DropBall,
@@ -41,7 +46,10 @@ pub enum ModeKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct GameMode {
     pub kind: ModeKind,
-    /// The side the mode names, as us/them (`None` for side-less modes).
+    /// Whose the mode is, as us/them (`None` for side-less modes): the side that
+    /// plays the set piece (kick-off, kick-in, free kick, corner, goal kick, and the
+    /// restart after an offside or a foul), the side that scored (`AfterGoal`), the
+    /// goalie's side (`GoalieCatch`), the kicker's side (penalties).
     pub who: Option<Who>,
 }
 
@@ -116,9 +124,24 @@ impl GameState {
 
     /// The current play mode from our side.
     pub fn mode(&self) -> GameMode {
-        GameMode {
-            kind: mode_kind(self.play_mode),
-            who: self.play_mode.side().and_then(|s| self.who(s)),
+        let kind = mode_kind(self.play_mode);
+        let named = self.play_mode.side().and_then(|s| self.who(s));
+        let other = |w: Who| match w {
+            Who::Us => Who::Them,
+            Who::Them => Who::Us,
+        };
+        match kind {
+            ModeKind::Offside | ModeKind::Foul => GameMode {
+                kind,
+                who: named.map(other),
+            },
+            ModeKind::FreeKick if self.goalie_caught.is_some() && self.goalie_caught == named => {
+                GameMode {
+                    kind: ModeKind::GoalieCatch,
+                    who: named,
+                }
+            }
+            _ => GameMode { kind, who: named },
         }
     }
 
@@ -144,9 +167,10 @@ impl GameState {
             | ModeKind::FreeKick
             | ModeKind::IndirectFreeKick
             | ModeKind::CornerKick
-            | ModeKind::GoalKick => m.who == Some(who),
-            // The mode names the side that did wrong: the other one plays.
-            ModeKind::Offside | ModeKind::Foul => m.who.is_some() && m.who != Some(who),
+            | ModeKind::GoalKick
+            | ModeKind::GoalieCatch
+            | ModeKind::Offside
+            | ModeKind::Foul => m.who == Some(who),
             _ => false,
         }
     }
@@ -223,6 +247,7 @@ mod tests {
         assert!(g.is_our_kick_off() && g.is_our_set_play() && !g.is_their_set_play());
         g.set_play_mode(PlayMode::OffsideR, 2);
         assert!(g.is_their_set_play());
+        assert_eq!(g.mode().who, Some(Who::Them));
         g.set_play_mode(PlayMode::FoulChargeL, 3);
         assert!(g.is_our_set_play());
         g.on_referee(&RefereeMsg::Goal { side: Side::Left, score: 2 }, 4);
@@ -232,6 +257,13 @@ mod tests {
         assert_eq!(g.mode().who, Some(Who::Them));
         g.on_referee(&RefereeMsg::HalfTime, 5);
         assert_eq!(g.half, 2);
-        assert_eq!(g.mode_changed_tick, 4);
+        // Our goalie (right side) catches: free_kick_r, as GoalieCatch of ours.
+        g.on_referee(&RefereeMsg::GoalieCatchBall(Side::Right), 6);
+        g.on_referee(&RefereeMsg::PlayMode(PlayMode::FreeKickR), 6);
+        assert_eq!(g.mode(), GameMode { kind: ModeKind::GoalieCatch, who: Some(Who::Us) });
+        assert!(g.is_our_set_play());
+        g.on_referee(&RefereeMsg::PlayMode(PlayMode::PlayOn), 7);
+        assert_eq!(g.goalie_caught, None);
+        assert_eq!(g.mode_changed_tick, 7);
     }
 }

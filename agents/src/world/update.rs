@@ -280,7 +280,7 @@ impl WorldState {
                 u32::try_from(self.params.server.catch_ban_cycle.saturating_sub(1)).unwrap_or(0);
             self.me.goalie_moves = 0;
         }
-        if moved && self.game.goalie_caught == Some(super::Who::Us) {
+        if moved && self.game.mode().kind == super::ModeKind::GoalieCatch {
             self.me.goalie_moves += 1;
         }
         let sp = self.params.server.clone();
@@ -804,6 +804,8 @@ impl WorldState {
             last_touch_me: false,
         });
         self.ball_lost_at = None;
+        // Heard after the decision tables were made: keep them consistent.
+        self.refresh_derived();
     }
 
     /// A teammate's intention (`cycle`: the server time it was decided).
@@ -871,6 +873,11 @@ impl WorldState {
     /// offside line.
     pub fn update_before_decision(&mut self) {
         self.think_since_body = true;
+        self.refresh_derived();
+    }
+
+    /// Kickable/catchable flags, interceptions and the offside line from the beliefs.
+    fn refresh_derived(&mut self) {
         let ka = self.params.kickable_area(&self.me.ptype);
         let me_pos = self.me.pos;
         if let Some(b) = self.ball.as_mut() {

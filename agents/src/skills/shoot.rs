@@ -1,0 +1,87 @@
+//! Shooting: the best point of their goal, at full speed.
+
+use crate::world::geom::{Vec2, angle_diff, dir_deg, v2};
+use crate::world::WorldState;
+
+use super::ball::kickable;
+use super::kick::{KickSpeed, KickTo};
+use super::{Outcome, Unable};
+
+/// A shot target and its score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShotTarget {
+    pub point: Vec2,
+    /// The smallest angle (degrees, from the ball) between the shot line and an
+    /// opponent in front of the goal (the goalie counts double): larger is safer.
+    pub score_deg: f64,
+}
+
+/// The best point of their goal to shoot at: along the goal mouth (0.7 m inside the
+/// posts), the one with the widest angle to the goalie and the other opponents between
+/// the ball and the goal line (CMUnited's shoot to the best corner).
+pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
+    let b = w.ball()?.pos.value;
+    let goal = w.their_goal();
+    let half = w.field().goal_half_width - 0.7;
+    let s = w.our_sign();
+    let mut best: Option<ShotTarget> = None;
+    let steps = 16;
+    for i in 0..=steps {
+        let y = -half + 2.0 * half * f64::from(i) / f64::from(steps);
+        let t = v2(goal.x, y);
+        let shot_dir = dir_deg(t - b);
+        let shot_len = (t - b).norm();
+        let mut score = 90.0f64;
+        for o in w.opponents() {
+            let rel = o.pos.value - b;
+            // Only those between the ball and the goal line.
+            if rel.x * s <= 0.0 || rel.norm() > shot_len + 3.0 {
+                continue;
+            }
+            let a = angle_diff(dir_deg(rel), shot_dir);
+            let a = if o.goalie { a * 0.5 } else { a };
+            score = score.min(a);
+        }
+        // Ties: the corner (far from the centre) is harder for a goalie to reach.
+        let score = score + 0.01 * y.abs();
+        if best.is_none_or(|bt| score > bt.score_deg) {
+            best = Some(ShotTarget { point: t, score_deg: score });
+        }
+    }
+    best
+}
+
+/// Shoot at the best point of their goal at full speed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Shoot {
+    /// At most this many kicks (default 2: a positioning kick when the ball is badly
+    /// placed; 1 for a one-touch shot).
+    pub max_kicks: Option<u8>,
+}
+
+impl Shoot {
+    pub fn new() -> Shoot {
+        Shoot { max_kicks: None }
+    }
+    pub fn max_kicks(mut self, n: u8) -> Shoot {
+        self.max_kicks = Some(n.clamp(1, 3));
+        self
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if let Err(e) = kickable(w) {
+            return Outcome::Unable(e);
+        }
+        let Some(t) = best_target(w) else {
+            return Outcome::Unable(Unable::NoTarget);
+        };
+        // An opponent within reach of the ball: no time for a positioning kick.
+        let b = w.ball().map_or(w.me().pos, |b| b.pos.value);
+        let pressed = w
+            .nearest_opponent_to(b)
+            .is_some_and(|o| (o.pos.value - b).norm() < 2.5);
+        let kicks = self.max_kicks.unwrap_or(if pressed { 1 } else { 2 });
+        KickTo::new(t.point, KickSpeed::Max).max_kicks(kicks).execute(w)
+    }
+}
+
