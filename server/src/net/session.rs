@@ -618,7 +618,7 @@ impl<E: Engine> Session<E> {
                     }
                 }
             }
-            PlayerCommand::Ear { on, team, mode: _ } => {
+            PlayerCommand::Ear { on, team, mode } => {
                 let a = &mut self.clients[i].audio;
                 let which: &[usize] = match team {
                     None => &[0, 1],
@@ -641,9 +641,15 @@ impl<E: Engine> Session<E> {
                     Some(TeamSel::Name(_)) => &[0, 1],
                 };
                 for &w in which {
-                    a.on[w] = *on;
+                    match mode {
+                        None => {
+                            a.complete[w] = *on;
+                            a.partial[w] = *on;
+                        }
+                        Some(EarMode::Complete) => a.complete[w] = *on,
+                        Some(EarMode::Partial) => a.partial[w] = *on,
+                    }
                 }
-                let _ = EarMode::Complete;
             }
             PlayerCommand::Compression(level) => {
                 if (1..=9).contains(level) {

@@ -8,7 +8,10 @@
 //!   capacity starts at `hear_max`, grows by `hear_inc` per cycle up to `hear_max`, and a
 //!   heard message costs `hear_decay`. The speaker named by `attentionto` is heard
 //!   first; the others of a team follow in speaking order;
-//! - a team can be muted with `(ear (off TEAM))`.
+//! - `(ear (on|off [TEAM] [partial|complete]))` switches complete hearing (the message)
+//!   and partial hearing (only who spoke: `(hear T our UNUM)`, `(hear T opp)`) per
+//!   team; both are on by default, and complete wins when both are on
+//!   (rcssserver `Player::ear`, `AudioSenderPlayerv8`).
 //!
 //! Referee, trainer and online-coach messages bypass all of this.
 
@@ -31,8 +34,10 @@ pub struct Said {
 pub struct Ear {
     /// Hear capacity for teammates / opponents.
     pub capacity: [i32; 2],
-    /// `(ear (on|off our|opp))`: teammates / opponents audible.
-    pub on: [bool; 2],
+    /// Complete hearing of teammates / opponents.
+    pub complete: [bool; 2],
+    /// Partial hearing of teammates / opponents.
+    pub partial: [bool; 2],
     /// `attentionto`: the teammate or opponent listened to first.
     pub attention: Option<(Side, u8)>,
 }
@@ -41,7 +46,8 @@ impl Ear {
     pub fn new(hear_max: i32) -> Ear {
         Ear {
             capacity: [hear_max, hear_max],
-            on: [true, true],
+            complete: [true, true],
+            partial: [true, true],
             attention: None,
         }
     }
@@ -95,9 +101,10 @@ pub fn deliver(
         } else {
             listener.side.opposite()
         };
-        if !ear.on[team] {
+        if !ear.complete[team] && !ear.partial[team] {
             continue;
         }
+        let complete = ear.complete[team];
         let focus = ear.attention.filter(|a| a.0 == team_side);
         let focused = said
             .iter()
@@ -115,17 +122,18 @@ pub fn deliver(
             let dir = f64::from(rad2ideg_round(normalize_angle(
                 s.pos.minus(listener.pos).th() - listener.head,
             )));
-            emit(if team == 0 {
-                Heard::Teammate {
+            emit(match (team == 0, complete) {
+                (true, true) => Heard::Teammate {
                     dir,
                     unum: s.unum,
                     msg: s.msg.clone(),
-                }
-            } else {
-                Heard::Opponent {
+                },
+                (true, false) => Heard::TeammateShort { unum: s.unum },
+                (false, true) => Heard::Opponent {
                     dir,
                     msg: s.msg.clone(),
-                }
+                },
+                (false, false) => Heard::OpponentShort,
             });
         }
     }
@@ -198,8 +206,12 @@ mod tests {
         deliver(&me, &mut ear, &msgs[..1], &params, |h| got.push(h));
         assert!(got.is_empty(), "no capacity left");
         ear.regenerate(1, 1);
-        ear.on[0] = false;
+        ear.complete[0] = false;
+        ear.partial[0] = false;
         deliver(&me, &mut ear, &msgs[..1], &params, |h| got.push(h));
         assert!(got.is_empty(), "ear off for teammates");
+        ear.partial[0] = true;
+        deliver(&me, &mut ear, &msgs[..1], &params, |h| got.push(h));
+        assert_eq!(got, vec![Heard::TeammateShort { unum: 4 }], "partial hearing");
     }
 }
