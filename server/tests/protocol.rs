@@ -45,7 +45,12 @@ fn player_handshake_versions_and_team_rules() {
     assert_eq!(r[0].1, "(init l 1 before_kick_off)");
     assert!(r[1].1.starts_with("(server_param (audio_cut_dist 50)"));
     assert!(r[2].1.starts_with("(player_param "));
-    assert_eq!(r.iter().filter(|m| m.1.starts_with("(player_type ")).count(), 18);
+    assert_eq!(
+        r.iter()
+            .filter(|m| m.1.starts_with("(player_type "))
+            .count(),
+        18
+    );
     assert_eq!(r.last().unwrap().1, "(ok synch_see)");
     // A v15 client gets the v15 key set and no automatic synch_see.
     let r = init(&mut s, 5001, "(init Alpha (version 15))");
@@ -109,10 +114,24 @@ fn fullstate_follows_sense_body_for_its_side() {
     out(&mut s);
     assert_eq!(s.advance(), Advance::WaitDone);
     let r = out(&mut s);
-    let left: Vec<&str> = r.iter().filter(|m| m.0 == p).map(|m| m.1.as_str()).collect();
-    let right: Vec<&str> = r.iter().filter(|m| m.0 == q).map(|m| m.1.as_str()).collect();
-    let sb = left.iter().position(|m| m.starts_with("(sense_body ")).unwrap();
-    assert!(left[sb + 1].starts_with("(fullstate 0 (pmode before_kick_off) (vmode high normal) (count "));
+    let left: Vec<&str> = r
+        .iter()
+        .filter(|m| m.0 == p)
+        .map(|m| m.1.as_str())
+        .collect();
+    let right: Vec<&str> = r
+        .iter()
+        .filter(|m| m.0 == q)
+        .map(|m| m.1.as_str())
+        .collect();
+    let sb = left
+        .iter()
+        .position(|m| m.starts_with("(sense_body "))
+        .unwrap();
+    assert!(
+        left[sb + 1]
+            .starts_with("(fullstate 0 (pmode before_kick_off) (vmode high normal) (count ")
+    );
     assert!(left[sb + 1].contains("((p l 1 0) -3 -37 0 0 0 0 0 0 (stamina 8000 1 1 130600))"));
     assert!(right.iter().all(|m| !m.starts_with("(fullstate")));
 }
@@ -124,7 +143,12 @@ fn coach_and_trainer_handshakes() {
     s.handle(Port::Coach, addr(5200), b"(init Alpha (version 19))\0");
     let r = out(&mut s);
     assert_eq!(r[0].1, "(init l ok)");
-    assert_eq!(r.iter().filter(|m| m.1.starts_with("(player_type ")).count(), 18);
+    assert_eq!(
+        r.iter()
+            .filter(|m| m.1.starts_with("(player_type "))
+            .count(),
+        18
+    );
     s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
     let r = out(&mut s);
     assert_eq!(r[0].1, "(init ok)");
@@ -135,7 +159,10 @@ fn coach_and_trainer_handshakes() {
 
 #[test]
 fn real_time_mode_sends_sense_body_every_100_ms() {
-    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
     let sp = ServerParams {
         synch_mode: false,
         port: 0,
@@ -152,12 +179,15 @@ fn real_time_mode_sends_sense_body_every_100_ms() {
     let (port, _, _) = server.ports();
     let me = UdpSocket::bind("127.0.0.1:0").unwrap();
     me.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
-    me.send_to(b"(init Alpha (version 15))\0", addr(port)).unwrap();
+    me.send_to(b"(init Alpha (version 15))\0", addr(port))
+        .unwrap();
     let mut buf = vec![0u8; 65536];
     let t0 = Instant::now();
     let (mut sbs, mut sees, mut thinks) = (0, 0, 0);
     while t0.elapsed() < Duration::from_millis(1000) {
-        let Ok((n, _)) = me.recv_from(&mut buf) else { break };
+        let Ok((n, _)) = me.recv_from(&mut buf) else {
+            break;
+        };
         let m = &buf[..n];
         sbs += usize::from(m.starts_with(b"(sense_body "));
         sees += usize::from(m.starts_with(b"(see "));
@@ -165,7 +195,68 @@ fn real_time_mode_sends_sense_body_every_100_ms() {
     }
     let _ = rt.block_on(server.stop());
     assert_eq!(thinks, 0, "no think in real-time mode");
-    assert!((8..=11).contains(&sbs), "sense_body every 100 ms: {sbs} in 1 s");
+    assert!(
+        (8..=11).contains(&sbs),
+        "sense_body every 100 ms: {sbs} in 1 s"
+    );
     // Normal view without synch_see: a see every 150 ms.
     assert!((5..=8).contains(&sees), "sees in 1 s: {sees}");
+}
+
+#[test]
+fn an_observer_sees_steps_datagrams_referee_and_the_end() {
+    use std::sync::{Arc, Mutex};
+    #[derive(Default)]
+    struct Seen {
+        started: bool,
+        steps: u32,
+        received: Vec<String>,
+        referee: Vec<String>,
+        finished: u32,
+    }
+    struct Obs(Arc<Mutex<Seen>>);
+    impl server::net::Observer<SimEngine> for Obs {
+        fn start(&mut self, _: &SimEngine) {
+            self.0.lock().unwrap().started = true;
+        }
+        fn step(&mut self, _: &SimEngine) {
+            self.0.lock().unwrap().steps += 1;
+        }
+        fn received(&mut self, _: &SimEngine, from: server::net::engine::Sender<'_>, data: &[u8]) {
+            let who = match from {
+                server::net::engine::Sender::Player { team, unum } => format!("{team}_{unum}"),
+                server::net::engine::Sender::Trainer => "trainer".into(),
+                server::net::engine::Sender::OnlineCoach { team } => format!("coach_{team}"),
+            };
+            let text = String::from_utf8_lossy(data).trim_end_matches('\0').to_string();
+            self.0.lock().unwrap().received.push(format!("{who}: {text}"));
+        }
+        fn referee(&mut self, _: &SimEngine, msg: &bridge::RefereeMsg) {
+            let mut o = Vec::new();
+            msg.write(&mut o);
+            self.0.lock().unwrap().referee.push(String::from_utf8(o).unwrap());
+        }
+        fn finish(&mut self, _: &SimEngine) {
+            self.0.lock().unwrap().finished += 1;
+        }
+    }
+    let seen = Arc::new(Mutex::new(Seen::default()));
+    let mut s = session_with(|_| {});
+    s.set_observer(Box::new(Obs(seen.clone())));
+    let p = init(&mut s, 5000, "(init Alpha (version 19))")[0].0;
+    s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
+    let t = out(&mut s)[0].0;
+    s.advance();
+    s.handle(p, addr(5000), b"(turn 10)\0");
+    s.handle(t, addr(5100), b"(start)\0");
+    s.handle(p, addr(5000), b"(done)\0");
+    s.advance();
+    s.finish();
+    s.finish();
+    let seen = seen.lock().unwrap();
+    assert!(seen.started);
+    assert!(seen.steps >= 1);
+    assert_eq!(seen.received, ["Alpha_1: (turn 10)", "trainer: (start)", "Alpha_1: (done)"]);
+    assert_eq!(seen.referee, ["kick_off_l"]);
+    assert_eq!(seen.finished, 1);
 }

@@ -48,10 +48,17 @@ struct Shared {
     thinks: AtomicU64,
 }
 
-async fn client(port: u16, init: String, coach: bool, count: bool, sh: Arc<Shared>) -> io::Result<()> {
+async fn client(
+    port: u16,
+    init: String,
+    coach: bool,
+    count: bool,
+    sh: Arc<Shared>,
+) -> io::Result<()> {
     let ip = IpAddr::V4(Ipv4Addr::LOCALHOST);
     let sock = UdpSocket::bind((ip, 0)).await?;
-    sock.send_to(format!("{init}\0").as_bytes(), (ip, port)).await?;
+    sock.send_to(format!("{init}\0").as_bytes(), (ip, port))
+        .await?;
     let mut buf = vec![0u8; 16384];
     let (_, from) = tokio::time::timeout(Duration::from_secs(5), sock.recv_from(&mut buf))
         .await
@@ -113,7 +120,13 @@ pub async fn run(cycles: u64, seed: u64) -> io::Result<BenchReport> {
         }
     }
     for team in ["Left", "Right"] {
-        tasks.push(tokio::spawn(client(cp, format!("(init {team} (version 19))"), true, false, sh.clone())));
+        tasks.push(tokio::spawn(client(
+            cp,
+            format!("(init {team} (version 19))"),
+            true,
+            false,
+            sh.clone(),
+        )));
     }
     while sh.connected.load(Ordering::SeqCst) < 24 {
         tokio::time::sleep(Duration::from_millis(1)).await;

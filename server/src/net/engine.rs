@@ -77,3 +77,27 @@ pub trait Engine: Send {
     /// A goalie holds the ball (`Stadium::ballCatcher`).
     fn ball_caught(&self) -> bool;
 }
+
+/// Who sent a datagram, for an [`Observer`] (rcssserver's text log names the sender).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sender<'a> {
+    Player { team: &'a str, unum: u8 },
+    Trainer,
+    OnlineCoach { team: &'a str },
+}
+
+/// Hooks for whatever records or shows a match (game log, text log, a live monitor):
+/// the session calls them at rcssserver's `Logger` points. Every method has an empty
+/// default.
+pub trait Observer<E>: Send {
+    /// Once, before the first datagram.
+    fn start(&mut self, _engine: &E) {}
+    /// After every simulation step (also in stoppages).
+    fn step(&mut self, _engine: &E) {}
+    /// A well-formed client datagram (after decompression), before it is applied.
+    fn received(&mut self, _engine: &E, _from: Sender<'_>, _data: &[u8]) {}
+    /// A referee announcement.
+    fn referee(&mut self, _engine: &E, _msg: &RefereeMsg) {}
+    /// Once, when the match ends or the server stops.
+    fn finish(&mut self, _engine: &E) {}
+}

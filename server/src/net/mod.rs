@@ -15,5 +15,6 @@ pub mod server;
 pub mod session;
 pub mod sim_engine;
 
+pub use engine::{Engine, Observer};
 pub use server::{MatchResult, Server, ServerConfig};
 pub use session::{Port, Session, SessionConfig, Stats};

@@ -20,7 +20,7 @@ use bridge::params::{PlayerParams, ServerParams};
 use tokio::net::UdpSocket;
 use tokio::sync::{mpsc, oneshot};
 
-use super::engine::Engine;
+use super::engine::{Engine, Observer};
 use super::session::{
     Advance, MAX_DATAGRAM, Port, Session, SessionConfig, Stats, THINK_TIMEOUT_MS,
 };
@@ -124,6 +124,16 @@ impl Server {
         config: ServerConfig,
         engine: E,
     ) -> io::Result<Server> {
+        Self::bind_observed(config, engine, None).await
+    }
+
+    /// As [`Server::bind_with`], with an [`Observer`] (game/text logs, a monitor)
+    /// that sees every step, datagram and referee call, and is finished at the end.
+    pub async fn bind_observed<E: Engine + 'static>(
+        config: ServerConfig,
+        engine: E,
+        observer: Option<Box<dyn Observer<E>>>,
+    ) -> io::Result<Server> {
         let sp = &config.server;
         let port = |v: i32| {
             u16::try_from(v)
@@ -142,7 +152,10 @@ impl Server {
         let (stop_tx, stop_rx) = oneshot::channel();
         let (done_tx, done_rx) = oneshot::channel();
         let bind = config.bind;
-        let session = Session::new(engine, SessionConfig { seed: config.seed });
+        let mut session = Session::new(engine, SessionConfig { seed: config.seed });
+        if let Some(o) = observer {
+            session.set_observer(o);
+        }
         let thread = std::thread::Builder::new()
             .name("lockerroom-server".into())
             .spawn(move || {
@@ -221,7 +234,12 @@ fn empty_result() -> MatchResult {
 
 type Incoming = (Port, SocketAddr, Vec<u8>);
 
-fn spawn_reader(sock: Arc<UdpSocket>, port: Port, tx: mpsc::Sender<Incoming>, dropped: Arc<AtomicU64>) {
+fn spawn_reader(
+    sock: Arc<UdpSocket>,
+    port: Port,
+    tx: mpsc::Sender<Incoming>,
+    dropped: Arc<AtomicU64>,
+) {
     tokio::spawn(async move {
         let mut buf = vec![0u8; MAX_DATAGRAM + 1];
         loop {
@@ -276,7 +294,12 @@ impl Shell {
             });
             match sock {
                 Ok((recv, send)) => {
-                    spawn_reader(Arc::new(recv), Port::Client(i), self.tx.clone(), self.queue_drops.clone());
+                    spawn_reader(
+                        Arc::new(recv),
+                        Port::Client(i),
+                        self.tx.clone(),
+                        self.queue_drops.clone(),
+                    );
                     self.sockets.push(send);
                 }
                 Err(e) => {
@@ -401,6 +424,7 @@ async fn drive<E: Engine>(
             }
         }
     }
+    session.finish();
     let (left, right, l, r, cycles) = session.result();
     let mut stats = session.stats();
     stats.dropped_flood += shell.queue_drops.load(Ordering::Relaxed);

@@ -26,7 +26,7 @@ use bridge::types::{PlayMode, RefereeMsg, Side};
 use bridge::{CoachCommand, PlayerCommand, SenseBody, ServerMessage, TrainerCommand};
 use compact_str::CompactString;
 
-use super::engine::{Engine, EngineEvent, PlayerView};
+use super::engine::{Engine, EngineEvent, Observer, PlayerView, Sender};
 use crate::percept::body::sense_body;
 use crate::percept::freeform::{Budget, Limits};
 use crate::percept::fullstate::{FsContext, FsPlayer, write_fullstate};
@@ -164,6 +164,8 @@ pub struct Session<E: Engine> {
     views_stale: bool,
     game_over: bool,
     thinks: u64,
+    observer: Option<Box<dyn Observer<E>>>,
+    finished: bool,
 }
 
 impl<E: Engine> Session<E> {
@@ -202,6 +204,25 @@ impl<E: Engine> Session<E> {
             views_stale: true,
             game_over: false,
             thinks: 0,
+            observer: None,
+            finished: false,
+        }
+    }
+
+    /// Attach an [`Observer`] (game and text logs, a monitor); it is started at once.
+    pub fn set_observer(&mut self, mut observer: Box<dyn Observer<E>>) {
+        observer.start(&self.engine);
+        self.observer = Some(observer);
+    }
+
+    /// The match is over or the server stops: let the observer close its logs.
+    /// Idempotent.
+    pub fn finish(&mut self) {
+        if !self.finished {
+            self.finished = true;
+            if let Some(o) = self.observer.as_mut() {
+                o.finish(&self.engine);
+            }
         }
     }
 
@@ -350,7 +371,17 @@ impl<E: Engine> Session<E> {
                 } else {
                     data
                 };
-                match c.kind {
+                let kind = c.kind;
+                if let Some(o) = self.observer.as_mut() {
+                    let team = |s| self.engine.team_name(s).unwrap_or("");
+                    let from = match kind {
+                        Kind::Player { side, unum } => Sender::Player { team: team(side), unum },
+                        Kind::Trainer => Sender::Trainer,
+                        Kind::Coach { side } => Sender::OnlineCoach { team: team(side) },
+                    };
+                    o.received(&self.engine, from, data);
+                }
+                match kind {
                     Kind::Player { side, unum } => self.player_datagram(i, side, unum, data),
                     Kind::Trainer => self.trainer_datagram(i, data),
                     Kind::Coach { side } => self.coach_datagram(i, side, data),
@@ -962,6 +993,9 @@ impl<E: Engine> Session<E> {
         for e in &events {
             match e {
                 EngineEvent::Referee { time, msg } => {
+                    if let Some(o) = self.observer.as_mut() {
+                        o.referee(&self.engine, msg);
+                    }
                     let to_players = ServerMessage::Hear {
                         time: *time,
                         heard: Heard::Referee(msg.clone()),
@@ -1078,6 +1112,9 @@ impl<E: Engine> Session<E> {
     fn step(&mut self) {
         self.engine.step();
         self.views_stale = true;
+        if let Some(o) = self.observer.as_mut() {
+            o.step(&self.engine);
+        }
         let sp = self.engine.server_params();
         let (inc, max) = (sp.hear_inc, sp.hear_max);
         for c in &mut self.clients {
@@ -1174,9 +1211,13 @@ impl<E: Engine> Session<E> {
             let time = self.engine.time();
             let msgs = std::mem::take(&mut self.trainer_to_deliver);
             for m in &msgs {
-                let hear = ServerMessage::Hear { time, heard: Heard::Trainer(m.clone()) };
+                let hear = ServerMessage::Hear {
+                    time,
+                    heard: Heard::Trainer(m.clone()),
+                };
                 for j in 0..self.clients.len() {
-                    if self.clients[j].alive && matches!(self.clients[j].kind, Kind::Player { .. }) {
+                    if self.clients[j].alive && matches!(self.clients[j].kind, Kind::Player { .. })
+                    {
                         self.send(j, &hear);
                     }
                 }
@@ -1300,7 +1341,12 @@ impl<E: Engine> Session<E> {
                 .get(v.type_id.max(0) as usize)
                 .map(|t| {
                     let t = &t.traits;
-                    (t.dist_noise_rate, t.focus_dist_noise_rate, t.land_dist_noise_rate, t.land_focus_dist_noise_rate)
+                    (
+                        t.dist_noise_rate,
+                        t.focus_dist_noise_rate,
+                        t.land_dist_noise_rate,
+                        t.land_focus_dist_noise_rate,
+                    )
                 })
                 .unwrap_or((0.0125, 0.0125, 0.00125, 0.00125));
             let model = if c.gaussian {

@@ -27,7 +27,11 @@ fn v(p: sim::Vec2) -> Vec2 {
 
 impl SimEngine {
     /// A new world from the two parameter sets, seeded with `seed`.
-    pub fn new(server: ServerParams, player: PlayerParams, seed: u64) -> Result<SimEngine, ParamsError> {
+    pub fn new(
+        server: ServerParams,
+        player: PlayerParams,
+        seed: u64,
+    ) -> Result<SimEngine, ParamsError> {
         let params = Params::new(server, player)?;
         let mut rng = SimRng::seed_from_u64(seed);
         let world = World::new(params, &mut rng);
@@ -71,13 +75,22 @@ impl Engine for SimEngine {
             .world
             .add_player(team, f64::from(version), goalie)
             .map_err(|e| e.to_string())?;
-        let p = self.world.player(id).ok_or_else(|| "no_more_team_or_player_or_goalie".to_string())?;
+        let p = self
+            .world
+            .player(id)
+            .ok_or_else(|| "no_more_team_or_player_or_goalie".to_string())?;
         Ok((p.side, p.unum))
     }
 
     fn reconnect_player(&mut self, team: &str, unum: u8) -> Result<(Side, u8), String> {
-        let id = self.world.reconnect_player(team, unum).map_err(|e| e.to_string())?;
-        let p = self.world.player(id).ok_or_else(|| "no_such_team_or_player".to_string())?;
+        let id = self
+            .world
+            .reconnect_player(team, unum)
+            .map_err(|e| e.to_string())?;
+        let p = self
+            .world
+            .player(id)
+            .ok_or_else(|| "no_such_team_or_player".to_string())?;
         Ok((p.side, p.unum))
     }
 
@@ -87,9 +100,16 @@ impl Engine for SimEngine {
         }
     }
 
-    fn player_command(&mut self, side: Side, unum: u8, cmd: &PlayerCommand) -> Option<ServerMessage> {
+    fn player_command(
+        &mut self,
+        side: Side,
+        unum: u8,
+        cmd: &PlayerCommand,
+    ) -> Option<ServerMessage> {
         let id = self.world.find_player(side, unum)?;
-        self.world.apply_player_command(id, cmd, &mut self.rng).reply
+        self.world
+            .apply_player_command(id, cmd, &mut self.rng)
+            .reply
     }
 
     fn trainer_command(&mut self, cmd: &TrainerCommand) -> Option<ServerMessage> {
@@ -109,10 +129,18 @@ impl Engine for SimEngine {
         self.events.extend(self.world.drain_events());
         out.extend(self.events.drain(..).map(|e| match e {
             Event::Referee { time, msg } => EngineEvent::Referee { time, msg },
-            Event::PlayerTypeChanged { side, unum, type_id } => {
-                EngineEvent::PlayerTypeChanged { side, unum, type_id }
+            Event::PlayerTypeChanged {
+                side,
+                unum,
+                type_id,
+            } => EngineEvent::PlayerTypeChanged {
+                side,
+                unum,
+                type_id,
+            },
+            Event::PlayerDiscarded { side, unum, .. } => {
+                EngineEvent::PlayerDiscarded { side, unum }
             }
-            Event::PlayerDiscarded { side, unum, .. } => EngineEvent::PlayerDiscarded { side, unum },
             Event::GameOver => EngineEvent::GameOver,
         }));
     }
