@@ -14,7 +14,9 @@ use std::time::{Duration, Instant};
 use bridge::params::{PlayerParams, ServerParams};
 use tokio::net::UdpSocket;
 
+use super::engine::Observer;
 use super::server::{MatchResult, Server, ServerConfig};
+use super::sim_engine::SimEngine;
 
 /// What a benchmark run measured.
 #[derive(Debug, Clone)]
@@ -87,20 +89,37 @@ async fn client(
 /// Run `cycles` synch cycles with 22 players and 2 coaches. Call it inside a tokio
 /// runtime (the server itself runs on its own thread).
 pub async fn run(cycles: u64, seed: u64) -> io::Result<BenchReport> {
-    let sp = ServerParams {
+    run_observed(cycles, seed, |_| {}, |_| None).await
+}
+
+/// As [`run`], with changed parameters and an [`Observer`] (e.g. the game and text
+/// logs) built from the final parameters.
+pub async fn run_observed(
+    cycles: u64,
+    seed: u64,
+    tweak: impl FnOnce(&mut ServerParams),
+    observer: impl FnOnce(&ServerParams) -> Option<Box<dyn Observer<SimEngine>>>,
+) -> io::Result<BenchReport> {
+    let mut sp = ServerParams {
         synch_mode: true,
         port: 0,
         coach_port: 0,
         olcoach_port: 0,
+        game_logging: false,
+        text_logging: false,
         ..ServerParams::default()
     };
+    tweak(&mut sp);
     let cfg = ServerConfig {
         server: sp,
         player: PlayerParams::default(),
         seed,
         bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
     };
-    let server = Server::bind(cfg).await?;
+    let engine = SimEngine::new(cfg.server.clone(), cfg.player.clone(), seed)
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))?;
+    let obs = observer(&cfg.server);
+    let server = Server::bind_observed(cfg, engine, obs).await?;
     let (pp, _, cp) = server.ports();
     let sh = Arc::new(Shared {
         stop: AtomicBool::new(false),
