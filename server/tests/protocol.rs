@@ -260,3 +260,35 @@ fn an_observer_sees_steps_datagrams_referee_and_the_end() {
     assert_eq!(seen.referee, ["kick_off_l"]);
     assert_eq!(seen.finished, 1);
 }
+
+#[test]
+fn a_monitor_gets_parameters_then_a_show_per_cycle_and_can_kick_off() {
+    let mut s = session_with(|_| {});
+    let p = init(&mut s, 5000, "(init Alpha (version 19))")[0].0;
+    s.handle(Port::Player, addr(5900), b"(dispinit version 5)\0");
+    let r = out(&mut s);
+    let m = r[0].0;
+    assert_ne!(m, p);
+    assert!(r.iter().any(|x| x.1.starts_with("(server_param ")), "{:?}", &r[..1]);
+    assert_eq!(r.iter().filter(|x| x.1.starts_with("(player_type ")).count(), 18);
+    s.advance();
+    s.handle(p, addr(5000), b"(done)\0");
+    out(&mut s);
+    s.advance();
+    let r = out(&mut s);
+    let to_monitor: Vec<&str> = r.iter().filter(|x| x.0 == m).map(|x| x.1.as_str()).collect();
+    assert!(to_monitor.iter().any(|l| l.starts_with("(show 0 ")), "{to_monitor:?}");
+    assert!(r.iter().all(|x| x.0 != m || x.1 != "(think)"), "monitors get no think");
+    // (dispstart) kicks off; the players hear it.
+    s.handle(m, addr(5900), b"(dispstart)\0");
+    let r = out(&mut s);
+    assert!(r.iter().any(|x| x.0 == p && x.1 == "(hear 0 referee kick_off_l)"), "{r:?}");
+    s.handle(m, addr(5900), b"(nonsense)\0");
+    let r = out(&mut s);
+    assert_eq!(r, [(m, "(error illegal_command_form)".to_string())]);
+    s.handle(m, addr(5900), b"(dispbye)\0");
+    s.handle(p, addr(5000), b"(done)\0");
+    out(&mut s);
+    s.advance();
+    assert!(out(&mut s).iter().all(|x| x.0 != m));
+}

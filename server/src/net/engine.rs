@@ -76,6 +76,11 @@ pub trait Engine: Send {
     fn ball_position_info(&self) -> &'static str;
     /// A goalie holds the ball (`Stadium::ballCatcher`).
     fn ball_caught(&self) -> bool;
+    /// The simulation core's world, when the engine is one: monitors
+    /// (`server::log::monitor`) are served from it.
+    fn sim_world(&self) -> Option<&crate::sim::World> {
+        None
+    }
 }
 
 /// Who sent a datagram, for an [`Observer`] (rcssserver's text log names the sender).

@@ -85,6 +85,8 @@ enum Kind {
     Player { side: Side, unum: u8 },
     Trainer,
     Coach { side: Side },
+    /// A monitor (`(dispinit ...)` on the player port).
+    Monitor,
 }
 
 #[derive(Debug, Clone)]
@@ -105,6 +107,8 @@ struct Client {
     clang: (i64, i64),
     freeform: Budget,
     datagrams_this_cycle: u32,
+    /// What a monitor was sent last.
+    monitor: crate::log::monitor::MonitorView,
 }
 
 /// One datagram to send.
@@ -372,12 +376,15 @@ impl<E: Engine> Session<E> {
                     data
                 };
                 let kind = c.kind;
-                if let Some(o) = self.observer.as_mut() {
+                // rcssserver's text log has no monitor lines.
+                if let Some(o) = self.observer.as_mut().filter(|_| kind != Kind::Monitor) {
                     let team = |s| self.engine.team_name(s).unwrap_or("");
                     let from = match kind {
                         Kind::Player { side, unum } => Sender::Player { team: team(side), unum },
                         Kind::Trainer => Sender::Trainer,
                         Kind::Coach { side } => Sender::OnlineCoach { team: team(side) },
+                        // Filtered out above.
+                        Kind::Monitor => Sender::Trainer,
                     };
                     o.received(&self.engine, from, data);
                 }
@@ -385,6 +392,7 @@ impl<E: Engine> Session<E> {
                     Kind::Player { side, unum } => self.player_datagram(i, side, unum, data),
                     Kind::Trainer => self.trainer_datagram(i, data),
                     Kind::Coach { side } => self.coach_datagram(i, side, data),
+                    Kind::Monitor => self.monitor_datagram(i, data),
                 }
             }
             well_known => self.handshake(well_known, from, data),
@@ -411,6 +419,7 @@ impl<E: Engine> Session<E> {
             clang: (0, 0),
             freeform: Budget::default(),
             datagrams_this_cycle: 0,
+            monitor: Default::default(),
         };
         self.clients.push(c);
         self.clients.len() - 1
@@ -426,6 +435,9 @@ impl<E: Engine> Session<E> {
 
     fn handshake(&mut self, port: Port, from: SocketAddr, data: &[u8]) {
         match port {
+            Port::Player if crate::log::monitor::parse_dispinit(data).is_some() => {
+                self.monitor_init(from, data);
+            }
             Port::Player => {
                 let (cmds, _) = PlayerCommand::decode_prefix(data);
                 match cmds.first() {
@@ -919,6 +931,88 @@ impl<E: Engine> Session<E> {
         }
     }
 
+    /// `(dispinit [version N])` (rcssserver `Stadium::parseMonitorInit`): a monitor,
+    /// served from its own port, first sent the parameters (`Monitor::sendInit`).
+    fn monitor_init(&mut self, from: SocketAddr, data: &[u8]) {
+        let Some(version) = crate::log::monitor::parse_dispinit(data) else {
+            return;
+        };
+        if self.engine.sim_world().is_none() {
+            self.stats.dropped_unknown_source += 1;
+            return;
+        }
+        let max = self.engine.server_params().max_monitors;
+        let monitors = self
+            .clients
+            .iter()
+            .filter(|c| c.alive && c.kind == Kind::Monitor)
+            .count();
+        if max >= 0 && monitors >= max as usize && max != -1 {
+            self.send_unbound(Port::Player, from, &ServerMessage::Error(Code::new("no_more_monitor")));
+            return;
+        }
+        if version < 3.0 {
+            // Only the text protocols (3 and up) are served.
+            self.send_unbound(Port::Player, from, &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)));
+            return;
+        }
+        let i = self.new_client(Kind::Monitor, from, version.floor() as u32);
+        let lines = match self.engine.sim_world() {
+            Some(w) => crate::log::monitor::MonitorView::init_lines(w),
+            None => Vec::new(),
+        };
+        for l in &lines {
+            self.send_raw(i, l);
+        }
+    }
+
+    fn monitor_datagram(&mut self, i: usize, data: &[u8]) {
+        use crate::log::monitor::{MonitorCommand, as_trainer_commands, parse_command};
+        let coach_mode = {
+            let sp = self.engine.server_params();
+            sp.coach || sp.coach_w_referee
+        };
+        match parse_command(data, coach_mode) {
+            Err(reply) => self.send_raw(i, reply.as_bytes()),
+            Ok(MonitorCommand::Bye) => self.clients[i].alive = false,
+            Ok(MonitorCommand::Compression(level)) => {
+                self.clients[i].compression = (level > 0).then_some(level);
+            }
+            Ok(cmd) => {
+                let names = [
+                    self.engine.team_name(Side::Left).map(CompactString::from),
+                    self.engine.team_name(Side::Right).map(CompactString::from),
+                ];
+                let names = [names[0].as_deref(), names[1].as_deref()];
+                for t in as_trainer_commands(&cmd, names) {
+                    let _ = self.engine.trainer_command(&t);
+                }
+                self.flush_engine_events();
+            }
+        }
+    }
+
+    /// `Stadium::sendDisp` after a step: play mode and team lines when they changed
+    /// for that monitor, and the show line.
+    fn monitor_frames(&mut self) {
+        if !self.clients.iter().any(|c| c.alive && c.kind == Kind::Monitor) {
+            return;
+        }
+        let mut lines = Vec::new();
+        for i in 0..self.clients.len() {
+            if !(self.clients[i].alive && self.clients[i].kind == Kind::Monitor) {
+                continue;
+            }
+            lines.clear();
+            if let Some(w) = self.engine.sim_world() {
+                self.clients[i].monitor.cycle_lines(w, &mut lines);
+            }
+            for l in &lines {
+                self.send_raw(i, l);
+            }
+        }
+    }
+
     fn coach_say(&mut self, i: usize, side: Side, say: &CoachSay) {
         let sp = self.engine.server_params();
         let (text, kind) = match say {
@@ -1008,7 +1102,7 @@ impl<E: Engine> Session<E> {
                         match self.clients[j].kind {
                             // The trainer hears the referee only with `(ear on)`.
                             Kind::Trainer if self.clients[j].ear => self.send(j, &to_trainer),
-                            Kind::Trainer => {}
+                            Kind::Trainer | Kind::Monitor => {}
                             _ => self.send(j, &to_players),
                         }
                     }
@@ -1021,7 +1115,7 @@ impl<E: Engine> Session<E> {
                     for j in 0..self.clients.len() {
                         let own = match self.clients[j].kind {
                             Kind::Player { side: s, .. } | Kind::Coach { side: s } => s == *side,
-                            Kind::Trainer => continue,
+                            Kind::Trainer | Kind::Monitor => continue,
                         };
                         let m = ServerMessage::ChangePlayerType {
                             unum: *unum,
@@ -1112,6 +1206,7 @@ impl<E: Engine> Session<E> {
     fn step(&mut self) {
         self.engine.step();
         self.views_stale = true;
+        self.monitor_frames();
         if let Some(o) = self.observer.as_mut() {
             o.step(&self.engine);
         }
@@ -1263,6 +1358,7 @@ impl<E: Engine> Session<E> {
                         self.send(i, &ServerMessage::Hear { time, heard: h });
                     }
                 }
+                Kind::Monitor => {}
                 Kind::Trainer | Kind::Coach { .. } => {
                     if self.clients[i].kind == Kind::Trainer && !self.clients[i].ear {
                         continue;

@@ -236,4 +236,8 @@ impl Engine for SimEngine {
     fn ball_caught(&self) -> bool {
         self.world.ball_catcher().is_some()
     }
+
+    fn sim_world(&self) -> Option<&World> {
+        Some(&self.world)
+    }
 }
