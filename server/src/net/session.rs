@@ -947,7 +947,7 @@ impl<E: Engine> Session<E> {
             .iter()
             .filter(|c| c.alive && c.kind == Kind::Monitor)
             .count();
-        if max >= 0 && monitors >= max as usize && max != -1 {
+        if max > 0 && monitors >= max as usize {
             self.send_unbound(Port::Player, from, &ServerMessage::Error(Code::new("no_more_monitor")));
             return;
         }
