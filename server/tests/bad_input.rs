@@ -17,7 +17,10 @@ fn session() -> Session<SimEngine> {
         coach_w_referee: true,
         ..ServerParams::default()
     };
-    Session::new(SimEngine::new(sp, PlayerParams::default(), 3).unwrap(), SessionConfig { seed: 3 })
+    Session::new(
+        SimEngine::new(sp, PlayerParams::default(), 3).unwrap(),
+        SessionConfig { seed: 3 },
+    )
 }
 
 fn addr(p: u16) -> SocketAddr {
@@ -43,12 +46,22 @@ fn connect_player(s: &mut Session<SimEngine>, from: u16) -> Port {
 fn garbage_truncated_and_oversized() {
     let mut s = session();
     let p = connect_player(&mut s, 5000);
-    for bad in [&b"\xff\xfe\x00garbage"[..], b"(dash 10", b"(", b")", b"", b"(say \"unterminated"] {
+    for bad in [
+        &b"\xff\xfe\x00garbage"[..],
+        b"(dash 10",
+        b"(",
+        b")",
+        b"",
+        b"(say \"unterminated",
+    ] {
         s.handle(p, addr(5000), bad);
     }
     let out = drain(&mut s);
     assert!(out.iter().any(|o| o.2 == b"(error illegal_command_form)\0"));
-    assert!(out.iter().any(|o| o.2 == b"(warning message_not_null_terminated)\0"));
+    assert!(
+        out.iter()
+            .any(|o| o.2 == b"(warning message_not_null_terminated)\0")
+    );
     let big = vec![b'('; 100_000];
     s.handle(p, addr(5000), &big);
     assert_eq!(s.stats().dropped_oversized, 1);
@@ -88,7 +101,10 @@ fn a_flood_is_bounded_per_cycle() {
     }
     let errors = drain(&mut s).len() as u32;
     assert_eq!(errors, MAX_DATAGRAMS_PER_CYCLE);
-    assert_eq!(s.stats().dropped_flood, 1000 - u64::from(MAX_DATAGRAMS_PER_CYCLE));
+    assert_eq!(
+        s.stats().dropped_flood,
+        1000 - u64::from(MAX_DATAGRAMS_PER_CYCLE)
+    );
     // The next cycle accepts datagrams again.
     assert_eq!(s.advance(), Advance::WaitDone);
     drain(&mut s);
@@ -120,13 +136,31 @@ fn trainer_and_coach_errors_are_rcssservers() {
     let c = drain(&mut s)[0].0;
     let reply = |s: &mut Session<SimEngine>, p: Port, a: u16, m: &[u8]| {
         s.handle(p, addr(a), m);
-        drain(s).into_iter().map(|o| String::from_utf8_lossy(&o.2).into_owned()).collect::<Vec<_>>()
+        drain(s)
+            .into_iter()
+            .map(|o| String::from_utf8_lossy(&o.2).into_owned())
+            .collect::<Vec<_>>()
     };
-    assert_eq!(reply(&mut s, t, 5100, b"(bogus)"), ["(error unknown_command)\0"]);
-    assert_eq!(reply(&mut s, t, 5100, b"(change_mode foo_bar)"), ["(error illegal_mode)\0"]);
-    assert_eq!(reply(&mut s, t, 5100, b"(move ball 0 0)"), ["(error illegal_object_form)\0"]);
-    assert_eq!(reply(&mut s, c, 5200, b"(say (bogus clang))"), ["(error could_not_parse_say)\0"]);
-    assert_eq!(reply(&mut s, c, 5200, b"(ear on)"), ["(error unknown_command)\0"]);
+    assert_eq!(
+        reply(&mut s, t, 5100, b"(bogus)"),
+        ["(error unknown_command)\0"]
+    );
+    assert_eq!(
+        reply(&mut s, t, 5100, b"(change_mode foo_bar)"),
+        ["(error illegal_mode)\0"]
+    );
+    assert_eq!(
+        reply(&mut s, t, 5100, b"(move ball 0 0)"),
+        ["(error illegal_object_form)\0"]
+    );
+    assert_eq!(
+        reply(&mut s, c, 5200, b"(say (bogus clang))"),
+        ["(error could_not_parse_say)\0"]
+    );
+    assert_eq!(
+        reply(&mut s, c, 5200, b"(ear on)"),
+        ["(error unknown_command)\0"]
+    );
     // A second coach for the same team, and a coach for a team that does not exist.
     let e = reply(&mut s, Port::Coach, 5201, b"(init Alpha (version 19))");
     assert_eq!(e, ["(error no_such_team_or_already_have_coach)\0"]);
@@ -137,32 +171,63 @@ fn trainer_and_coach_errors_are_rcssservers() {
 #[test]
 fn trainer_needs_coach_mode() {
     let mut s = Session::new(
-        SimEngine::new(ServerParams { synch_mode: true, ..ServerParams::default() }, PlayerParams::default(), 1).unwrap(),
+        SimEngine::new(
+            ServerParams {
+                synch_mode: true,
+                ..ServerParams::default()
+            },
+            PlayerParams::default(),
+            1,
+        )
+        .unwrap(),
         SessionConfig { seed: 1 },
     );
     s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
     let out = drain(&mut s);
-    assert_eq!(out[0].2, b"(error connected_offline_coach_without_coach_mode)\0");
+    assert_eq!(
+        out[0].2,
+        b"(error connected_offline_coach_without_coach_mode)\0"
+    );
 }
 
 #[test]
 fn over_real_udp_a_stranger_gets_nothing_and_the_match_goes_on() {
-    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
-    let sp = ServerParams { synch_mode: true, port: 0, coach_port: 0, olcoach_port: 0, ..ServerParams::default() };
-    let server = rt.block_on(Server::bind(ServerConfig { server: sp, ..ServerConfig::default() })).unwrap();
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    let sp = ServerParams {
+        synch_mode: true,
+        port: 0,
+        coach_port: 0,
+        olcoach_port: 0,
+        ..ServerParams::default()
+    };
+    let server = rt
+        .block_on(Server::bind(ServerConfig {
+            server: sp,
+            ..ServerConfig::default()
+        }))
+        .unwrap();
     let (port, _, _) = server.ports();
     let me = UdpSocket::bind("127.0.0.1:0").unwrap();
     me.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
-    me.send_to(b"(init Alpha (version 19))\0", addr(port)).unwrap();
+    me.send_to(b"(init Alpha (version 19))\0", addr(port))
+        .unwrap();
     let mut buf = vec![0u8; 65536];
     let (_, reply_port) = me.recv_from(&mut buf).unwrap();
     let stranger = UdpSocket::bind("127.0.0.1:0").unwrap();
-    stranger.set_read_timeout(Some(Duration::from_millis(300))).unwrap();
+    stranger
+        .set_read_timeout(Some(Duration::from_millis(300)))
+        .unwrap();
     for _ in 0..50 {
         stranger.send_to(b"(dash 100)\0", reply_port).unwrap();
         stranger.send_to(&[0xff; 9000], reply_port).unwrap();
     }
-    assert!(stranger.recv_from(&mut buf).is_err(), "strangers get no answer");
+    assert!(
+        stranger.recv_from(&mut buf).is_err(),
+        "strangers get no answer"
+    );
     // The player still plays: think -> done -> sense_body.
     let mut thinks = 0;
     while thinks < 5 {
@@ -174,16 +239,32 @@ fn over_real_udp_a_stranger_gets_nothing_and_the_match_goes_on() {
     }
     let r = rt.block_on(server.stop());
     // (The kernel may drop some of the 9 KB datagrams before they reach us.)
-    assert!(r.stats.dropped_unknown_source > 0 && r.stats.dropped_oversized > 0, "{:?}", r.stats);
+    assert!(
+        r.stats.dropped_unknown_source > 0 && r.stats.dropped_oversized > 0,
+        "{:?}",
+        r.stats
+    );
     assert!(r.thinks >= 5);
 }
 
 fn fixture_payloads() -> Vec<Vec<u8>> {
     let mut v = Vec::new();
-    for f in ["p19_single.player.txt", "p19_single.trainer.txt", "teams.coach_alpha.txt"] {
-        let path = format!("{}/../../shared/fixtures/rcssserver/{f}", env!("CARGO_MANIFEST_DIR"));
+    for f in [
+        "p19_single.player.txt",
+        "p19_single.trainer.txt",
+        "teams.coach_alpha.txt",
+    ] {
+        let path = format!(
+            "{}/../../shared/fixtures/rcssserver/{f}",
+            env!("CARGO_MANIFEST_DIR")
+        );
         let lines = bridge::transcript::parse(&std::fs::read(path).unwrap()).unwrap();
-        v.extend(lines.into_iter().filter(|l| l.direction == bridge::transcript::Direction::ToServer).map(|l| l.payload));
+        v.extend(
+            lines
+                .into_iter()
+                .filter(|l| l.direction == bridge::transcript::Direction::ToServer)
+                .map(|l| l.payload),
+        );
     }
     v
 }
@@ -230,4 +311,21 @@ proptest! {
         drain(&mut s);
         prop_assert!(s.advance() != Advance::GameOver);
     }
+}
+
+#[test]
+fn the_flood_budget_renews_every_cycle_in_real_time_mode() {
+    let sp = ServerParams { synch_mode: false, ..ServerParams::default() };
+    let mut s = Session::new(SimEngine::new(sp, PlayerParams::default(), 2).unwrap(), SessionConfig { seed: 2 });
+    let p = connect_player(&mut s, 5000);
+    for _ in 0..200 {
+        s.handle(p, addr(5000), b"(foo)\0");
+    }
+    assert_eq!(drain(&mut s).len() as u32, MAX_DATAGRAMS_PER_CYCLE);
+    for _ in 0..10 {
+        assert_eq!(s.advance(), Advance::Quantum);
+    }
+    drain(&mut s);
+    s.handle(p, addr(5000), b"(foo)\0");
+    assert_eq!(drain(&mut s).len(), 1, "accepted again in the next cycle");
 }

@@ -1214,6 +1214,10 @@ impl<E: Engine> Session<E> {
         let (inc, max) = (sp.hear_inc, sp.hear_max);
         for c in &mut self.clients {
             c.audio.regenerate(inc, max);
+            if !self.synch {
+                // Real time has no think rounds: the budget is per cycle.
+                c.datagrams_this_cycle = 0;
+            }
         }
         std::mem::swap(&mut self.to_deliver, &mut self.said);
         self.said.clear();
