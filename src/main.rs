@@ -33,6 +33,8 @@ enum Command {
     Agreement(cmd::agreement::Args),
     /// Replay rcssserver physics traces against the embedded server.
     TraceCheck(cmd::trace_check::Args),
+    /// Replay a game log (.rcg[.gz]) in the browser: play/pause, seek, speed, next goal.
+    Replay(cmd::replay::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -59,5 +61,6 @@ fn main() -> Result<()> {
         Command::Bus(args) => cmd::bus::run(args),
         Command::Agreement(args) => cmd::agreement::run(args),
         Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),
+        Command::Replay(args) => cmd::replay::run(args),
     }
 }

@@ -3,3 +3,4 @@ pub mod bus;
 pub mod agreement;
 pub mod server;
 pub mod trace_check;
+pub mod replay;

@@ -11,8 +11,10 @@
 //!   rename with the final score.
 //!
 //! [`Recorder`] ties them together for the server loop: `start` once, `cycle` after
-//! every step, `received`/`referee` as things happen, `finish` at the end. Writing
-//! never stalls or fails a match: an I/O error is logged once and that log is closed.
+//! every step, `received`/`referee` as things happen, `finish` at the end; it is the
+//! front end's [`Observer`] over the simulation core, and [`bind`] starts a server
+//! with it. Writing never stalls or fails a match: an I/O error is logged once and that
+//! log is closed.
 
 pub mod files;
 pub mod game;
@@ -27,6 +29,9 @@ use bridge::params::ServerParams;
 use bridge::rcg::{Frame, MSG_BOARD, Record};
 use bridge::types::RefereeMsg;
 
+use crate::net::engine::Observer;
+use crate::net::sim_engine::SimEngine;
+use crate::net::{Server, ServerConfig};
 use crate::sim::World;
 use files::{Kind, LogFile, Naming};
 use game::GameLog;
@@ -34,7 +39,24 @@ use text::Sender;
 
 /// Where live frames go (the web monitor's hub): called after every step, also before
 /// kick-off, with the monitor show line (`(pm)`, `(tm)`) and this cycle's messages.
-pub type FrameSink = Arc<dyn Fn(&Frame) + Send + Sync>;
+#[derive(Clone)]
+pub struct FrameSink(Arc<dyn Fn(&Frame) + Send + Sync>);
+
+impl FrameSink {
+    pub fn new(f: impl Fn(&Frame) + Send + Sync + 'static) -> FrameSink {
+        FrameSink(Arc::new(f))
+    }
+    /// Hand one frame over.
+    pub fn send(&self, f: &Frame) {
+        (self.0)(f)
+    }
+}
+
+impl std::fmt::Debug for FrameSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FrameSink")
+    }
+}
 
 /// The paths of the finished logs.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -157,7 +179,7 @@ impl Recorder {
                 team: game::team_info(w),
                 msgs: std::mem::take(&mut self.msgs),
             };
-            sink(&frame);
+            sink.send(&frame);
         } else {
             self.msgs.clear();
         }
@@ -239,4 +261,33 @@ impl Recorder {
         }
         out
     }
+}
+
+/// The recorder as the front end's observer: rcssserver's `Logger` call points.
+impl Observer<SimEngine> for Recorder {
+    fn start(&mut self, e: &SimEngine) {
+        Recorder::start(self, e.world());
+    }
+    fn step(&mut self, e: &SimEngine) {
+        self.cycle(e.world());
+    }
+    fn received(&mut self, e: &SimEngine, from: Sender<'_>, data: &[u8]) {
+        Recorder::received(self, e.world(), from, data);
+    }
+    fn referee(&mut self, e: &SimEngine, msg: &RefereeMsg) {
+        Recorder::referee(self, e.world(), msg);
+    }
+    fn finish(&mut self, e: &SimEngine) {
+        Recorder::finish(self, e.world());
+    }
+}
+
+/// Start the server on the simulation core with its logs (as `game_logging` /
+/// `text_logging` and the `*_log_*` parameters say) and, if given, a live frame sink
+/// (the web monitor). What `lockerroom server` and `lockerroom match` run.
+pub async fn bind(config: ServerConfig, frames: Option<FrameSink>) -> std::io::Result<Server> {
+    let engine = SimEngine::new(config.server.clone(), config.player.clone(), config.seed)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()))?;
+    let recorder = Recorder::open(&config.server, frames);
+    Server::bind_observed(config, engine, Some(Box::new(recorder))).await
 }

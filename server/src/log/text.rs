@@ -7,19 +7,7 @@
 use bridge::error::latin1;
 use bridge::types::RefereeMsg;
 
-/// Who sent a datagram.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Sender<'a> {
-    Player {
-        team: &'a str,
-        unum: u8,
-    },
-    /// The trainer (rcssserver's offline coach).
-    Trainer,
-    OnlineCoach {
-        team: &'a str,
-    },
-}
+pub use crate::net::engine::Sender;
 
 /// The datagram's text as rcssserver logs it: up to the first NUL, latin-1.
 pub fn datagram_text(data: &[u8]) -> String {
