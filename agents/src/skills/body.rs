@@ -2,6 +2,7 @@
 //! stamina policy allows.
 
 use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
+use crate::world::geom::ClampF;
 use crate::world::motion::{self, dash_dir_rate, dash_dir_used};
 use crate::world::params::Params;
 use crate::world::{BodyCommand, SelfState, WorldState};
@@ -47,7 +48,7 @@ pub fn dash_power_for_stamina(me: &SelfState, params: &Params, wanted: f64, poli
     let wanted = if wanted.is_finite() { wanted } else { 0.0 };
     let inc = me.recovery * me.ptype.stamina_inc_max;
     let afford = me.stamina + inc - policy.reserve;
-    wanted.min(afford).clamp(sp.min_dash_power.max(0.0), sp.max_dash_power)
+    wanted.min(afford).clampf(sp.min_dash_power.max(0.0), sp.max_dash_power)
 }
 
 /// Turn the body to a point or to an absolute direction.

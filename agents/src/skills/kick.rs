@@ -14,6 +14,7 @@
 //! (CMUnited-99's and librcsc's multi-kick, with a small search instead of a table).
 
 use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
+use crate::world::geom::ClampF;
 use crate::world::motion::{ball_first_speed_for, kick_rate};
 use crate::world::{BodyCommand, Team, WorldState};
 
@@ -84,7 +85,7 @@ impl Ctx<'_> {
             KickSpeed::Arrival(v) => ball_first_speed_for(self.sp, (self.target - b).norm(), v),
             KickSpeed::Max => self.sp.ball_speed_max,
         };
-        s.clamp(0.0, self.sp.ball_speed_max)
+        s.clampf(0.0, self.sp.ball_speed_max)
     }
 
     /// The fastest speed one kick reaches towards the target from `s` (the far edge of
@@ -99,7 +100,10 @@ impl Ctx<'_> {
             return None;
         }
         let h = (a * a - across * across).sqrt();
-        Some(((along - h).max(0.0), (along + h).min(self.sp.ball_speed_max)))
+        let hi = (along + h).min(self.sp.ball_speed_max);
+        // Nothing reaches a positive speed that way (the ball runs the other way too
+        // fast to turn round in one kick).
+        (hi > 0.0).then(|| ((along - h).max(0.0).min(hi), hi))
     }
 
     /// The kick (power, dir) that changes the ball velocity by `accel` at `s`.
@@ -118,11 +122,17 @@ impl Ctx<'_> {
         })
     }
 
-    /// The final kick from `s`, if it reaches `speed` towards the target.
+    /// The final kick from `s`, if it reaches `speed` towards the target without the
+    /// ball ending the step inside my body (rcssserver would push it out and bounce
+    /// both: `vel *= -0.1`).
     fn final_kick(&self, s: &KickState, speed: f64) -> Option<(BodyCommand, Vec2)> {
         let v = polar(speed, dir_deg(self.target - s.ball));
         let a = v - s.vel;
         if a.norm() > self.accel_max(s) + 1e-9 {
+            return None;
+        }
+        let me_next = s.me + s.me_vel;
+        if ((s.ball + v) - me_next).norm() < self.t.player_size + self.sp.ball_size + 0.02 {
             return None;
         }
         Some((self.kick_for(s, a)?, v))
@@ -267,7 +277,7 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
     // One kick.
     let mut best_one: Option<KickPlan> = None;
     if let Some((lo, hi)) = ctx.one_kick_range(s0) {
-        let speed = wanted.clamp(lo, hi);
+        let speed = wanted.clampf(lo, hi);
         if let Some((cmd, v)) = ctx.final_kick(s0, speed) {
             let plan = KickPlan {
                 kicks: 1,
@@ -292,7 +302,7 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
         let Some((cmd, s1, v1)) = ctx.reposition(s0, *rel) else { continue };
         let w1 = ctx.wanted(s1.ball);
         let Some((lo, hi)) = ctx.one_kick_range(&s1) else { continue };
-        let speed = w1.clamp(lo, hi);
+        let speed = w1.clampf(lo, hi);
         let Some((_, vf)) = ctx.final_kick(&s1, speed) else { continue };
         // Prefer reaching the wanted speed, then the most comfortable final kick.
         let a = ctx.accel_max(&s1);
@@ -326,7 +336,7 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
             let Some((_, s2, _)) = ctx.reposition(&s1, *rel2) else { continue };
             let w2 = ctx.wanted(s2.ball);
             let Some((lo, hi)) = ctx.one_kick_range(&s2) else { continue };
-            let speed = w2.clamp(lo, hi);
+            let speed = w2.clampf(lo, hi);
             let Some((_, vf)) = ctx.final_kick(&s2, speed) else { continue };
             let comfort = (vf - s2.vel).norm() / ctx.accel_max(&s2).max(1e-9);
             let score = (w2 - speed).abs() * 10.0 + comfort;
@@ -414,7 +424,7 @@ pub fn max_ball_speed(w: &WorldState, dir: f64) -> f64 {
     if across.abs() > a {
         return 0.0;
     }
-    (along + (a * a - across * across).sqrt()).clamp(0.0, sp.ball_speed_max)
+    (along + (a * a - across * across).sqrt()).clampf(0.0, sp.ball_speed_max)
 }
 
 /// The first speed that brings the ball over `dist` with `arrival` speed left.

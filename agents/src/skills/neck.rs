@@ -10,6 +10,7 @@
 use bridge::types::ViewWidth;
 
 use crate::world::geom::{Vec2, dir_deg, norm_deg};
+use crate::world::geom::ClampF;
 use crate::world::motion::{ball_step, kick_accel};
 use crate::world::{BodyCommand, Commands, EffectorError, WorldState};
 
@@ -69,8 +70,8 @@ fn next_ball(w: &WorldState, cmds: &Commands) -> Option<Vec2> {
 /// within the neck range; `None` if it is there already.
 fn neck_to(w: &WorldState, want: f64) -> Option<f64> {
     let sp = &w.params().server;
-    let want = want.clamp(sp.minneckang, sp.maxneckang);
-    let m = (want - w.me().neck).clamp(sp.minneckmoment, sp.maxneckmoment);
+    let want = want.clampf(sp.minneckang, sp.maxneckang);
+    let m = (want - w.me().neck).clampf(sp.minneckmoment, sp.maxneckmoment);
     (m.abs() >= 0.5).then_some(m)
 }
 

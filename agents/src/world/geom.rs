@@ -16,6 +16,19 @@ pub fn v2(x: f64, y: f64) -> Vec2 {
     Vec2::new(x, y)
 }
 
+/// `clamp` that never panics: with `lo > hi` (bad parameters from a server) it gives
+/// `hi`; NaN gives `lo`.
+pub trait ClampF {
+    fn clampf(self, lo: f64, hi: f64) -> f64;
+}
+
+impl ClampF for f64 {
+    #[inline]
+    fn clampf(self, lo: f64, hi: f64) -> f64 {
+        self.max(lo).min(hi)
+    }
+}
+
 /// Normalize degrees into (-180, 180]. Non-finite input gives 0 (never panics, never
 /// loops).
 #[inline]

@@ -7,12 +7,14 @@
 //! `maxmoment / (1 + inertia_moment * speed)`, the speed decaying by `player_decay`
 //! while turning; the player drifts meanwhile), then `dashes` at full power along that
 //! direction (rcssserver's dash: `effort * power * dash_power_rate`, capped at
-//! `player_accel_max` and the type's `player_speed_max`, starting from the velocity left
-//! along the direction). Optionally the player dashes backwards (`dir 180`,
-//! `back_dash_rate`) instead of turning round. The first `t` with
-//! `turns + dashes <= t` is the interception. rcssserver 19's sideways dashes are not
-//! used by the model (they only save a turn for small angles, which the angle
-//! tolerance already covers).
+//! `player_accel_max` and the type's `player_speed_max`). The motion is linear in the
+//! start velocity, so the player's position at `t` is exactly its drift
+//! (`vel * (1 - decay^t) / (1 - decay)`) plus what the dashes add along the body; the
+//! model checks, for the body as it is and for the body turned to face the point, the
+//! fewest dashes that leave the player within reach at `t` (dashes first, then
+//! drifting). Optionally the player dashes backwards (`dir 180`, `back_dash_rate`)
+//! instead of turning round. The first such `t` is the interception. rcssserver 19's
+//! sideways dashes are not used by the model.
 
 use bridge::params::{PlayerTypeTraits, ServerParams};
 
@@ -89,35 +91,46 @@ pub struct Interception {
     pub plan: ReachPlan,
 }
 
-/// The fewest dashes (at most `max`) that cover `need` metres along a line, from the
-/// speed `v0` along it, with the acceleration `accel` per dash (exact rcssserver steps
-/// along the line: accel capped at `player_accel_max`, speed at `player_speed_max`).
-fn dashes_needed(
-    sp: &ServerParams,
-    t: &PlayerTypeTraits,
-    accel: f64,
-    v0: f64,
-    need: f64,
-    max: u32,
-) -> Option<u32> {
-    if need <= 0.0 {
-        return Some(0);
-    }
-    let a = accel.min(sp.player_accel_max);
-    let mut v = v0;
-    let mut d = 0.0;
-    for k in 1..=max {
-        v += a;
-        if v.abs() > t.player_speed_max {
-            v = t.player_speed_max.copysign(v);
+/// The along-direction displacement that `j` full dashes from rest add (`x[j]`) and
+/// the velocity they leave (`u[j]`, after the decay): the motion is linear in the
+/// start velocity (until the speed cap), so a player's path is its drift plus these.
+struct DashTable {
+    x: [f64; 65],
+    u: [f64; 65],
+    len: usize,
+}
+
+impl DashTable {
+    fn new(sp: &ServerParams, t: &PlayerTypeTraits, accel: f64, n: u32) -> DashTable {
+        let len = (n as usize).min(64) + 1;
+        let mut x = [0.0; 65];
+        let mut u = [0.0; 65];
+        let a = accel.min(sp.player_accel_max);
+        let (mut v, mut d) = (0.0f64, 0.0);
+        for j in 1..len {
+            v = (v + a).min(t.player_speed_max);
+            d += v;
+            v *= t.player_decay;
+            x[j] = d;
+            u[j] = v;
         }
-        d += v;
-        v *= t.player_decay;
-        if d >= need {
-            return Some(k);
-        }
+        DashTable { x, u, len }
     }
-    None
+
+    /// The displacement at `w` cycles after `j` dashes.
+    #[inline]
+    fn at(&self, j: usize, w: u32, decay_sum: &[f64; 66]) -> f64 {
+        self.x[j] + self.u[j] * decay_sum[(w as usize).min(65)]
+    }
+
+    /// The fewest dashes `j <= n` that leave the player within `slack` of `along` at the
+    /// end of `n` cycles (dashes first, then drifting), if any.
+    fn dashes_for(&self, along: f64, slack: f64, n: u32, decay_sum: &[f64; 66]) -> Option<u32> {
+        let n = (n as usize).min(self.len - 1);
+        // The displacement grows with j: the first j that gets far enough.
+        let j = (0..=n).find(|&j| self.at(j, (n - j) as u32, decay_sum) >= along - slack)?;
+        (self.at(j, (n - j) as u32, decay_sum) <= along + slack).then_some(j as u32)
+    }
 }
 
 /// The distance a player drifts in `n` cycles without accelerating:
@@ -130,9 +143,10 @@ fn drift(t: &PlayerTypeTraits, vel: Vec2, n: u32) -> Vec2 {
     vel * ((1.0 - d.powi(n.min(200) as i32)) / (1.0 - d))
 }
 
-/// Turns needed to bring `diff` (degrees) within `tol`, starting at `speed`.
-fn turns_needed(sp: &ServerParams, t: &PlayerTypeTraits, diff: f64, tol: f64, speed: f64) -> u32 {
-    let mut rest = diff.abs() - tol;
+/// Turns needed to turn by `diff` (degrees) starting at `speed` (each at most
+/// `maxmoment / (1 + inertia_moment * speed)`, the speed decaying meanwhile).
+fn turns_needed(sp: &ServerParams, t: &PlayerTypeTraits, diff: f64, speed: f64) -> u32 {
+    let mut rest = diff.abs() - 1e-6;
     let mut s = speed;
     let mut n = 0;
     while rest > 0.0 && n < 8 {
@@ -152,88 +166,106 @@ fn power(m: &Mover<'_>, cfg: &InterceptConfig) -> f64 {
     }
 }
 
-/// The angle within which a straight dash still passes within `reach` of a point at
-/// `dist`.
-fn angle_tolerance(dist: f64, reach: f64) -> f64 {
-    if dist <= reach {
-        return 180.0;
-    }
-    let r = (reach * 0.85).max(0.05);
-    (r / dist).min(1.0).asin().to_degrees()
+/// Precomputed per mover: the dash tables forwards and backwards, the decay sums.
+struct Model<'a> {
+    sp: &'a ServerParams,
+    m: &'a Mover<'a>,
+    fwd: DashTable,
+    back: Option<DashTable>,
+    /// `decay_sum[w] = (1 - d^w) / (1 - d)`.
+    decay_sum: [f64; 66],
+    reach: f64,
 }
 
-/// Cycles for `m` to get within `cfg.reach` of `target`, with at most `limit` cycles.
-fn reach_with(
-    sp: &ServerParams,
-    m: &Mover<'_>,
-    target: Vec2,
-    cfg: &InterceptConfig,
-    limit: u32,
-) -> Option<ReachPlan> {
-    let t = m.ptype;
-    let speed = m.vel.norm();
-    let pw = power(m, cfg);
-    let mut best: Option<ReachPlan> = None;
-    let to_target = target - (m.pos + drift(t, m.vel, limit.min(3)));
-    let dist_now = (target - (m.pos + drift(t, m.vel, limit))).norm();
-    if dist_now <= cfg.reach {
-        return Some(ReachPlan {
-            turns: 0,
-            dashes: 0,
-            back: false,
-            face: m.body.unwrap_or_else(|| dir_deg(to_target)),
-        });
-    }
-    let face_fwd = dir_deg(to_target);
-    let options: &[bool] = if cfg.allow_back_dash { &[false, true] } else { &[false] };
-    for &back in options {
-        let face = if back { norm_deg(face_fwd + 180.0) } else { face_fwd };
-        let dist0 = to_target.norm();
-        let tol = angle_tolerance(dist0, cfg.reach);
-        let turns = match m.body {
-            Some(b) => turns_needed(sp, t, norm_deg(face - b), tol, speed),
-            None => 1,
-        };
-        if turns > limit {
-            continue;
+impl<'a> Model<'a> {
+    fn new(sp: &'a ServerParams, m: &'a Mover<'a>, cfg: &InterceptConfig) -> Model<'a> {
+        let t = m.ptype;
+        let pw = power(m, cfg);
+        let a = m.effort * pw * t.dash_power_rate;
+        let n = cfg.max_cycles.min(64);
+        let mut decay_sum = [0.0; 66];
+        for w in 1..66 {
+            decay_sum[w] = decay_sum[w - 1] * t.player_decay + 1.0;
         }
-        let start = m.pos + drift(t, m.vel, turns);
+        Model {
+            sp,
+            m,
+            fwd: DashTable::new(sp, t, a, n),
+            back: cfg
+                .allow_back_dash
+                .then(|| DashTable::new(sp, t, a * dash_dir_rate(sp, 180.0), n)),
+            decay_sum,
+            reach: cfg.reach,
+        }
+    }
+
+    /// How the mover can be within reach of `target` exactly at cycle `t`, if it can:
+    /// no turn (dashing along the body, forwards or backwards), or turning to face the
+    /// point (from where its drift leaves it at `t`) and dashing straight at it.
+    fn reach_at(&self, target: Vec2, t: u32) -> Option<ReachPlan> {
+        let m = self.m;
+        let start = m.pos + drift(m.ptype, m.vel, t);
         let rel = target - start;
         let dist = rel.norm();
-        // After the turns the body is within `tol` of the point (exactly on it when a
-        // turn was made; the current body otherwise).
-        let body_dir = match (m.body, turns) {
-            (Some(b), 0) => b,
-            _ => face,
-        };
-        let dash_dir = if back { norm_deg(body_dir + 180.0) } else { body_dir };
-        let off = norm_deg(dir_deg(rel) - dash_dir).to_radians();
-        let along = dist * off.cos();
-        let perp = (dist * off.sin()).abs();
-        if perp > cfg.reach {
-            continue;
+        if dist <= self.reach {
+            return Some(ReachPlan {
+                turns: 0,
+                dashes: 0,
+                back: false,
+                face: m.body.unwrap_or_else(|| dir_deg(rel)),
+            });
         }
-        let need = along - (cfg.reach * cfg.reach - perp * perp).max(0.0).sqrt();
-        let decayed = m.vel * t.player_decay.powi(turns.min(200) as i32);
-        let v0 = decayed.dot(&polar(1.0, dash_dir));
-        let rate = if back { dash_dir_rate(sp, 180.0) } else { 1.0 };
-        let accel = m.effort * pw * t.dash_power_rate * rate;
-        let dashes = dashes_needed(sp, t, accel, v0, need, limit - turns);
-        let Some(dashes) = dashes else { continue };
-        if turns + dashes > limit {
-            continue;
+        let tables = [(false, Some(&self.fwd)), (true, self.back.as_ref())];
+        // Without turning.
+        if let Some(b) = m.body {
+            for (back, table) in tables {
+                let Some(table) = table else { continue };
+                let dir = if back { norm_deg(b + 180.0) } else { b };
+                let u = polar(1.0, dir);
+                let along = rel.dot(&u);
+                let perp = (rel.x * u.y - rel.y * u.x).abs();
+                if perp > self.reach || along < 0.0 {
+                    continue;
+                }
+                let slack = (self.reach * self.reach - perp * perp).sqrt();
+                if let Some(j) = table.dashes_for(along, slack, t, &self.decay_sum) {
+                    return Some(ReachPlan {
+                        turns: 0,
+                        dashes: j,
+                        back,
+                        face: b,
+                    });
+                }
+            }
         }
-        let plan = ReachPlan {
-            turns,
-            dashes,
-            back,
-            face,
-        };
-        if best.is_none_or(|b| plan.cycles() < b.cycles()) {
-            best = Some(plan);
+        // Turning to face it first.
+        let speed = m.vel.norm();
+        let mut best: Option<ReachPlan> = None;
+        for (back, table) in tables {
+            let Some(table) = table else { continue };
+            let face = norm_deg(dir_deg(rel) + if back { 180.0 } else { 0.0 });
+            let turns = match m.body {
+                Some(b) => turns_needed(self.sp, m.ptype, norm_deg(face - b), speed),
+                None => 1,
+            };
+            if turns > t {
+                continue;
+            }
+            let Some(j) = table.dashes_for(dist, self.reach, t - turns, &self.decay_sum) else {
+                continue;
+            };
+            let plan = ReachPlan {
+                turns,
+                dashes: j,
+                back,
+                face,
+            };
+            if best.is_none_or(|b| plan.cycles() < b.cycles()) {
+                best = Some(plan);
+            }
         }
+        best
     }
-    best
 }
 
 /// Cycles for `m` to get within `cfg.reach` of the static point `target`.
@@ -243,7 +275,11 @@ pub fn reach_point(
     target: Vec2,
     cfg: &InterceptConfig,
 ) -> Option<ReachPlan> {
-    reach_with(sp, m, target, cfg, cfg.max_cycles)
+    if !(target.x.is_finite() && target.y.is_finite()) {
+        return None;
+    }
+    let model = Model::new(sp, m, cfg);
+    (0..=cfg.max_cycles.min(64)).find_map(|t| model.reach_at(target, t))
 }
 
 /// The earliest interception of the ball at `ball_pos` moving with `ball_vel`.
@@ -270,14 +306,13 @@ pub fn intercept(
             },
         });
     }
+    let model = Model::new(sp, m, cfg);
     let mut bp = ball_pos;
     let mut bv = ball_vel;
-    for t in 1..=cfg.max_cycles {
+    for t in 1..=cfg.max_cycles.min(64) {
         bp += bv;
         bv *= sp.ball_decay;
-        if let Some(plan) = reach_with(sp, m, bp, cfg, t)
-            && plan.cycles() <= t
-        {
+        if let Some(plan) = model.reach_at(bp, t) {
             return Some(Interception {
                 cycles: t,
                 point: bp,

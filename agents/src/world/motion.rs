@@ -9,6 +9,7 @@
 use bridge::params::{PlayerTypeTraits, ServerParams};
 
 use super::geom::{Vec2, dir_deg, norm_deg, polar};
+use super::geom::ClampF;
 
 /// What one `(dash power dir)` does (rcssserver 19 `Player::dash` + `Leg::dash` +
 /// `Player::applyDashEffect`).
@@ -39,7 +40,7 @@ pub fn dash_dir_rate(sp: &ServerParams, dir: f64) -> f64 {
 pub fn dash_dir_used(sp: &ServerParams, dir: f64) -> f64 {
     let lo = sp.min_dash_angle.min(sp.max_dash_angle);
     let hi = sp.max_dash_angle.max(sp.min_dash_angle);
-    let d = if dir.is_finite() { dir.clamp(lo, hi) } else { 0.0 };
+    let d = if dir.is_finite() { dir.clampf(lo, hi) } else { 0.0 };
     if sp.dash_angle_step >= 1e-10 {
         sp.dash_angle_step * (d / sp.dash_angle_step).round_ties_even()
     } else {
@@ -67,7 +68,7 @@ pub fn dash_effect(
 ) -> DashEffect {
     let lo = sp.min_dash_power.min(sp.max_dash_power);
     let hi = sp.max_dash_power.max(sp.min_dash_power);
-    let power = if power.is_finite() { power.clamp(lo, hi) } else { 0.0 };
+    let power = if power.is_finite() { power.clampf(lo, hi) } else { 0.0 };
     let used_dir = dash_dir_used(sp, dir);
     let back = power < 0.0;
     let need = if back { -2.0 * power } else { power };
@@ -206,7 +207,7 @@ pub fn ball_cycles_to_travel(sp: &ServerParams, v0: f64, dist: f64) -> Option<u3
 /// `[minmoment, maxmoment]`.
 pub fn turn_angle(sp: &ServerParams, t: &PlayerTypeTraits, moment: f64, speed: f64) -> f64 {
     let m = if moment.is_finite() {
-        moment.clamp(sp.minmoment, sp.maxmoment)
+        moment.clampf(sp.minmoment, sp.maxmoment)
     } else {
         sp.minmoment
     };
@@ -220,7 +221,7 @@ pub fn max_turn(sp: &ServerParams, t: &PlayerTypeTraits, speed: f64) -> f64 {
 
 /// The moment that turns by `angle` at `speed`, clamped to the legal range.
 pub fn turn_moment_for(sp: &ServerParams, t: &PlayerTypeTraits, angle: f64, speed: f64) -> f64 {
-    (norm_deg(angle) * (1.0 + t.inertia_moment * speed.max(0.0))).clamp(sp.minmoment, sp.maxmoment)
+    (norm_deg(angle) * (1.0 + t.inertia_moment * speed.max(0.0))).clampf(sp.minmoment, sp.maxmoment)
 }
 
 /// The effective kick power rate for the ball at `ball_rel` (ball minus player) and a
@@ -251,12 +252,12 @@ pub fn kick_accel(
     dir: f64,
 ) -> Vec2 {
     let p = if power.is_finite() {
-        power.clamp(sp.minpower, sp.maxpower)
+        power.clampf(sp.minpower, sp.maxpower)
     } else {
         sp.minpower
     };
     let d = if dir.is_finite() {
-        dir.clamp(sp.minmoment, sp.maxmoment)
+        dir.clampf(sp.minmoment, sp.maxmoment)
     } else {
         sp.minmoment
     };

@@ -8,6 +8,7 @@ use bridge::server_msg::Heard;
 use bridge::types::{PlayMode, Side, ViewWidth};
 
 use super::geom::{Vec2, dir_deg, finite, norm_deg, polar, v2};
+use super::geom::ClampF;
 use super::intercept::{self, InterceptConfig};
 use super::localize::{DIR_SIGMA, Prior, localize};
 use super::motion;
@@ -306,8 +307,8 @@ impl WorldState {
 
         // Neck: turn_neck is exact (no noise); sense_body rounds it to a degree.
         let commanded = match sent.turn_neck {
-            Some(m) if necked => (self.me.neck + m.clamp(sp.minneckmoment, sp.maxneckmoment))
-                .clamp(sp.minneckang, sp.maxneckang),
+            Some(m) if necked => (self.me.neck + m.clampf(sp.minneckmoment, sp.maxneckmoment))
+                .clampf(sp.minneckang, sp.maxneckang),
             _ => self.me.neck,
         };
         let reported = fin(sb.head_angle, commanded);
@@ -912,7 +913,7 @@ impl WorldState {
         let rel = b.pos.value - self.me.pos;
         let dist = rel.norm();
         let alpha = norm_deg(dir_deg(rel) - self.me.body);
-        let dir = alpha.clamp(sp.min_catch_angle, sp.max_catch_angle);
+        let dir = alpha.clampf(sp.min_catch_angle, sp.max_catch_angle);
         let off = norm_deg(alpha - dir).to_radians();
         let (x, y) = (dist * off.cos(), dist * off.sin());
         (x >= 0.0 && x <= sp.catchable_area_l && y.abs() <= sp.catchable_area_w * 0.5).then_some(dir)
