@@ -29,6 +29,8 @@ enum Command {
     Server(cmd::server::Args),
     /// Team bus tools: bench, tap.
     Bus(cmd::bus::Args),
+    /// The coach: sync points, agreement publishing, formation switches; switch, status.
+    Coach(cmd::coach::Args),
     /// Check and show locker-room agreements.
     Agreement(cmd::agreement::Args),
     /// Replay rcssserver physics traces against the embedded server.
@@ -59,6 +61,7 @@ fn main() -> Result<()> {
         Command::Decode(args) => cmd::decode::run(args),
         Command::Server(args) => cmd::server::run(args),
         Command::Bus(args) => cmd::bus::run(args),
+        Command::Coach(args) => cmd::coach::run(args),
         Command::Agreement(args) => cmd::agreement::run(args),
         Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),
         Command::Replay(args) => cmd::replay::run(args),

@@ -5,6 +5,9 @@
 //!   an invalid one goes to stderr as `file:line:col: field: why`, and the command fails.
 //!   With no FILE it checks the agreements built into this binary.
 //! - `show FILE [--formation NAME]`: draws a formation on an ASCII pitch with a legend.
+//! - `push --team NAME FILE [--at next|half-time] [bus flags]`: validates FILE here (with
+//!   `file:line:col` errors), sends it to the team's running coach over the control
+//!   channel, and prints the coach's answer; fails if the coach refuses, with its reason.
 //!
 //! A FILE that does not exist but is the name of a built-in agreement (`default`,
 //! `attacking`) means that agreement.
@@ -29,6 +32,25 @@ enum AgreementCommand {
     Check(CheckArgs),
     /// Draw a formation's positions on an ASCII pitch, with a legend.
     Show(ShowArgs),
+    /// Send an agreement to the team's running coach, to publish at a sync point.
+    Push(PushArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct PushArgs {
+    /// The team whose coach gets it.
+    #[arg(long)]
+    team: String,
+    /// The agreement file (TOML), or the name of a built-in agreement.
+    file: PathBuf,
+    /// When the coach publishes it: next (sync point) or half-time.
+    #[arg(long, default_value = "next", value_parser = coach::control::PushTiming::parse)]
+    at: coach::control::PushTiming,
+    /// Seconds to wait for the coach's answer.
+    #[arg(long, default_value_t = 10.0)]
+    timeout: f64,
+    #[command(flatten)]
+    bus: bus::BusArgs,
 }
 
 #[derive(Debug, clap::Args)]
@@ -51,7 +73,29 @@ pub fn run(args: Args) -> Result<()> {
     match args.command {
         AgreementCommand::Check(a) => check(a),
         AgreementCommand::Show(a) => show(a),
+        AgreementCommand::Push(a) => push(a),
     }
+}
+
+fn push(args: PushArgs) -> Result<()> {
+    let (label, loaded) = load(&args.file);
+    if let Err(errors) = loaded {
+        eprintln!("{errors}");
+        bail!("{label} is invalid ({} problem(s)); nothing sent", errors.len());
+    }
+    let (origin, text) = coach::match_support::read_agreement(&args.file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let cmd = coach::control::ControlCommand::Push {
+        origin,
+        text,
+        timing: args.at,
+    };
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let answer = rt.block_on(super::coach::send(&args.team, &args.bus, cmd, args.timeout))?;
+    println!("{answer}");
+    Ok(())
 }
 
 /// Loads `file`, or the built-in agreement of that name when no such file exists.
