@@ -5,6 +5,10 @@
 //! reads rcssserver-format conf files (defaults when none are given), applies the
 //! trailing assignments in rcssserver's own syntax, serves until the match ends
 //! (auto mode) or Ctrl-C, and prints `RESULT left=NAME right=NAME score=L-R cycles=N`.
+//! Game and text logs are written as `game_logging` / `text_logging` and the `*_log_*`
+//! parameters say (rcssserver's defaults: on, into `./`). `--web 127.0.0.1:8080`
+//! also serves the web monitor, drawing the match live (`--web-every N`: every Nth
+//! cycle, for fast synch-mode runs).
 //! `lockerroom server bench` runs the speed benchmark instead: 22 players and two
 //! coaches as real UDP clients that answer `(done)` at once, for N synch cycles.
 
@@ -14,7 +18,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use bridge::params::{PlayerParams, ServerParams, apply_conf_text};
 use clap::{Parser, Subcommand};
-use server::net::{Server, ServerConfig};
+use server::net::ServerConfig;
 
 #[derive(Debug, Parser)]
 pub struct Args {
@@ -36,6 +40,12 @@ pub struct Args {
     pub server_conf: Option<PathBuf>,
     #[arg(long)]
     pub player_conf: Option<PathBuf>,
+    /// Serve the web monitor (live page) on this address, e.g. `127.0.0.1:8080`.
+    #[arg(long)]
+    pub web: Option<std::net::SocketAddr>,
+    /// With `--web`: publish every Nth cycle (play-mode and score changes always).
+    #[arg(long, default_value_t = 1)]
+    pub web_every: u32,
     /// rcssserver-style assignments: `server::half_time=10 player::pt_max=1`.
     pub assignments: Vec<String>,
 }
@@ -98,14 +108,37 @@ pub fn run(args: Args) -> Result<()> {
         seed,
         bind: args.bind,
     };
+    let web = args.web;
+    let every = args.web_every;
     rt.block_on(async move {
-        let server = Server::bind(cfg)
+        let (frames, served) = match web {
+            Some(addr) => {
+                let hub = monitor::MonitorHub::new(every);
+                let served = monitor::serve(addr, hub.clone()).await?;
+                println!("web monitor at {}", served.url());
+                (
+                    Some(server::log::FrameSink::new(hub.publisher())),
+                    Some(served),
+                )
+            }
+            None => (None, None),
+        };
+        let server = server::log::bind(cfg, frames)
             .await
             .context("cannot bind the server ports")?;
         let (p, t, c) = server.ports();
         tracing::info!(player = p, trainer = t, coach = c, "server listening");
-        let result = server.run_until_end().await;
-        println!("{}", result.result_line());
+        // Ctrl-C or SIGTERM drops the server, which stops it and lets the logs close
+        // and take their final names (rcssserver finishes its logs on a signal too).
+        let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;
+        tokio::select! {
+            result = server.run_until_end() => println!("{}", result.result_line()),
+            _ = tokio::signal::ctrl_c() => tracing::info!("interrupted"),
+            _ = term.recv() => tracing::info!("terminated"),
+        }
+        if let Some(s) = served {
+            s.stop().await;
+        }
         Ok(())
     })
 }
