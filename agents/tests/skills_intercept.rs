@@ -66,12 +66,7 @@ fn brute_force(sp: &ServerParams, t0: &PlayerTypeTraits, c: &Case, reach: f64, m
     if (c.ball - c.pos).norm() <= reach {
         return Some(0);
     }
-    for t in 1..=max {
-        if reaches_at(sp, t0, c, t, reach) {
-            return Some(t);
-        }
-    }
-    None
+    (1..=max).find(|&t| reaches_at(sp, t0, c, t, reach))
 }
 
 fn world_for(c: &Case) -> WorldState {

@@ -24,12 +24,16 @@ fn av(v: server::sim::Vec2) -> Vec2 {
 /// A simulator without noise, in play_on, with Alpha 1 (optionally the goalie) and
 /// Beta 1 parked far away.
 fn new_sim(goalie: bool) -> (World, SimRng, PlayerId, PlayerId) {
-    let mut sp = ServerParams::default();
-    sp.player_rand = 0.0;
-    sp.ball_rand = 0.0;
-    sp.kick_rand = 0.0;
-    let mut pp = PlayerParams::default();
-    pp.random_seed = 19;
+    let sp = ServerParams {
+        player_rand: 0.0,
+        ball_rand: 0.0,
+        kick_rand: 0.0,
+        ..ServerParams::default()
+    };
+    let pp = PlayerParams {
+        random_seed: 19,
+        ..PlayerParams::default()
+    };
     let params = SimParams::new(sp, pp).expect("params");
     let mut rng = SimRng::seed_from_u64(7);
     let mut w = World::new(params, &mut rng);

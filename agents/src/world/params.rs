@@ -135,8 +135,10 @@ mod tests {
         let mut p = Params::default();
         assert_eq!(p.types().len(), 1);
         assert!((p.kickable_area(p.player_type(0)) - 1.085).abs() < 1e-12);
-        let mut t = PlayerType::default();
-        t.id = 3;
+        let mut t = PlayerType {
+            id: 3,
+            ..PlayerType::default()
+        };
         t.traits.kickable_margin = 0.8;
         p.set_type(&t);
         assert_eq!(p.types().len(), 4);

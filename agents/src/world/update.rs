@@ -179,10 +179,10 @@ impl WorldState {
             Heard::Teammate { .. }
             | Heard::TeammateShort { .. }
             | Heard::Opponent { .. }
-            | Heard::OpponentShort => {
-                if self.heard.len() < 16 {
-                    self.heard.push(heard.clone());
-                }
+            | Heard::OpponentShort
+                if self.heard.len() < 16 =>
+            {
+                self.heard.push(heard.clone());
             }
             _ => {}
         }
@@ -969,12 +969,10 @@ impl WorldState {
                         table.fastest_teammate = Some((u, i.cycles));
                     }
                 }
-                Some(Team::Theirs) => {
-                    if table.fastest_opponent.is_none_or(|(_, c)| i.cycles < c) {
-                        table.fastest_opponent = Some((p.unum, i.cycles));
-                    }
+                Some(Team::Theirs) if table.fastest_opponent.is_none_or(|(_, c)| i.cycles < c) => {
+                    table.fastest_opponent = Some((p.unum, i.cycles));
                 }
-                None => {}
+                _ => {}
             }
         }
         self.intercepts = table;
