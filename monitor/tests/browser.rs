@@ -191,14 +191,13 @@ async fn live_and_replay_pages_in_headless_chromium() {
         .expect("web monitor binds");
     let at = |p: u16| SocketAddr::from(([127, 0, 0, 1], p));
     let mut players = Vec::new();
-    for (team, n) in [("Alpha", 11), ("Beta", 11)] {
-        for k in 0..n {
+    for team in ["Alpha", "Beta"] {
+        for (k, &(x, y)) in LINEUP.iter().enumerate() {
             let (mut conn, _) =
                 Connection::player(at(pp), team, 19, k == 0, ConnectOptions::default())
                     .await
                     .expect("player connects");
             // A line-up in the own half (each side's own coordinates).
-            let (x, y) = LINEUP[k];
             conn.send_player(&[bridge::PlayerCommand::Move { x, y }])
                 .await
                 .expect("move sent");
