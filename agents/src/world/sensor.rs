@@ -7,6 +7,11 @@ use bridge::see::{ActionFlags, ObjectName, See};
 
 use super::geom::Vec2;
 
+/// The largest distance believed (m): rcssserver's farthest flag is 125 m away.
+const MAX_DIST: f64 = 300.0;
+/// The largest change value believed (`dist_chg` m/cycle, `dir_chg` degrees/cycle).
+const MAX_CHANGE: f64 = 500.0;
+
 /// A flag or goal: its known position, and where it was seen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FlagObs {
@@ -113,10 +118,13 @@ impl VisualSensor {
         self.their_team_name = None;
         for o in &see.objects {
             let Some(dist) = o.dist else { continue };
-            if !dist.is_finite() || dist < 0.0 || !o.dir.is_finite() {
+            // Values no server sends (the field is 125 m across its diagonal with the
+            // flags; directions are within +-180) are dropped rather than believed.
+            if !(0.0..=MAX_DIST).contains(&dist) || !(o.dir.abs() <= 360.0) {
                 continue;
             }
-            let change = o.change.filter(|(a, b)| a.is_finite() && b.is_finite());
+            let sane = |(a, b): &(f64, f64)| a.abs() <= MAX_CHANGE && b.abs() <= MAX_CHANGE;
+            let change = o.change.filter(sane);
             match &o.name {
                 ObjectName::Landmark(lm) => {
                     let (x, y) = lm.position();
@@ -162,8 +170,8 @@ impl VisualSensor {
                         dist,
                         dir: o.dir,
                         change,
-                        body_head: o.body_head.filter(|(a, b)| a.is_finite() && b.is_finite()),
-                        point_dir: o.point_dir.filter(|p| p.is_finite()),
+                        body_head: o.body_head.filter(|(a, b)| a.abs() <= 360.0 && b.abs() <= 360.0),
+                        point_dir: o.point_dir.filter(|p| p.abs() <= 360.0),
                         flags: o.flags,
                         close: false,
                     });

@@ -44,6 +44,18 @@ fn rel_velocity(obs_dist: f64, est_dist: f64, gdir: f64, change: (f64, f64)) -> 
     (v, sr, st)
 }
 
+/// `v` scaled down to at most `max` (a belief never exceeds what rcssserver allows).
+fn cap(v: Vec2, max: f64) -> Vec2 {
+    let n = v.norm();
+    if !n.is_finite() {
+        Vec2::zeros()
+    } else if n > max {
+        v * (max / n)
+    } else {
+        v
+    }
+}
+
 /// Fuse a prediction `pred` (isotropic sigma `sp`) with an observation `obs` whose
 /// errors along `axis` and across it are `sr`, `st`. Returns the estimate and its
 /// (isotropic) sigma.
@@ -311,7 +323,7 @@ impl WorldState {
                 .clampf(sp.minneckang, sp.maxneckang),
             _ => self.me.neck,
         };
-        let reported = fin(sb.head_angle, commanded);
+        let reported = if sb.head_angle.abs() <= 180.0 { sb.head_angle } else { commanded };
         self.me.neck = if (commanded - reported).abs() <= 0.5 + 1e-6 {
             commanded
         } else {
@@ -319,7 +331,11 @@ impl WorldState {
         };
 
         // Velocity: the speed and its direction relative to the head.
-        let speed = (fin(sb.speed.0, 0.0).max(0.0), fin(sb.speed.1, 0.0));
+        // rcssserver's speeds are below player_speed_max; anything else is noise.
+        let speed = (
+            if (0.0..=10.0).contains(&sb.speed.0) { sb.speed.0 } else { 0.0 },
+            if sb.speed.1.abs() <= 360.0 { sb.speed.1 } else { 0.0 },
+        );
         self.sensed_speed = speed;
         let prev_vel = self.me.vel;
         self.me.vel = polar(speed.0, self.me.head() + speed.1);
@@ -514,9 +530,10 @@ impl WorldState {
         let hrad = (DIR_SIGMA.powi(2) + self.me.body_error.powi(2)).sqrt().to_radians();
         let sr = (sd * sd + s_self * s_self).sqrt();
         let st = ((d * hrad).powi(2) + s_self * s_self).sqrt();
+        let vmax = sp.ball_speed_max * 1.5;
         let vel_obs = obs.change.map(|c| {
             let (rv, svr, svt) = rel_velocity(obs.dist, d, gdir, c);
-            (self.me.vel + rv, svr + 0.01, svt + 0.01)
+            (cap(self.me.vel + rv, vmax), svr + 0.01, svt + 0.01)
         });
         let decay = sp.ball_decay;
         let prev = self.ball.take();
@@ -755,7 +772,7 @@ impl WorldState {
         }
         if let Some(c) = o.change {
             let (rv, _, _) = rel_velocity(o.dist, d, gdir, c);
-            p.vel = Some(Seen::now(me_vel + rv));
+            p.vel = Some(Seen::now(cap(me_vel + rv, 3.0)));
         } else if p.vel.is_some_and(|v| v.age > 2) {
             p.vel = None;
         }
