@@ -11,7 +11,11 @@ use clap::{ArgAction, Parser, Subcommand};
 use tracing_subscriber::EnvFilter;
 
 #[derive(Debug, Parser)]
-#[command(name = "lockerroom", version, about = "A RoboCup 2D soccer team after CMUnited, with an embedded rcssserver-compatible server")]
+#[command(
+    name = "lockerroom",
+    version,
+    about = "A RoboCup 2D soccer team after CMUnited, with an embedded rcssserver-compatible server"
+)]
 struct Cli {
     /// More log output (-v info, -vv debug, -vvv trace). `RUST_LOG` overrides it.
     #[arg(short, long, action = ArgAction::Count, global = true)]
@@ -25,6 +29,14 @@ struct Cli {
 enum Command {
     /// Decode rcssserver transcripts (`<`/`>` lines) and report every message that fails.
     Decode(cmd::decode::Args),
+    /// Benchmarks over recorded matches (decision time).
+    Bench(cmd::bench::Args),
+    /// Play a match on the embedded server: 22 player processes, a result line.
+    Match(cmd::matchup::Args),
+    /// Run one player as its own process against any rcssserver.
+    Player(cmd::player::Args),
+    /// Start eleven players against any server (the goalie first) and supervise them.
+    Team(cmd::team::Args),
     /// Run the embedded rcssserver-compatible soccer server.
     Server(cmd::server::Args),
     /// Team bus tools: bench, tap.
@@ -46,7 +58,10 @@ fn init_tracing(verbose: u8) {
         2 => "debug",
         _ => "trace",
     };
-    let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(default));
+    // zenoh logs connection churn at error level when players leave; it is noise for a
+    // match, so it is off unless RUST_LOG asks for it.
+    let filter = EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| EnvFilter::new(format!("{default},zenoh=off,zenoh_transport=off")));
     // Logs go to stderr so that the result lines other tools read stay alone on stdout.
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
@@ -59,6 +74,10 @@ fn main() -> Result<()> {
     init_tracing(cli.verbose);
     match cli.command {
         Command::Decode(args) => cmd::decode::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
+        Command::Match(args) => cmd::matchup::run(args),
+        Command::Player(args) => cmd::player::run(args),
+        Command::Team(args) => cmd::team::run(args),
         Command::Server(args) => cmd::server::run(args),
         Command::Bus(args) => cmd::bus::run(args),
         Command::Coach(args) => cmd::coach::run(args),

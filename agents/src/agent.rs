@@ -22,10 +22,20 @@ pub struct Agent {
 }
 
 impl Agent {
-    pub fn new(world: WorldState, agreement: Agreement, unum: u8, goalie: bool, rigid: bool) -> Self {
+    pub fn new(
+        world: WorldState,
+        agreement: Agreement,
+        unum: u8,
+        goalie: bool,
+        rigid: bool,
+    ) -> Self {
         let locker = LockerRoom::new(agreement);
         let internal = InternalState::new(unum, goalie, &locker, rigid);
-        Agent { world, internal, locker }
+        Agent {
+            world,
+            internal,
+            locker,
+        }
     }
 
     /// The locker room, for the runtime to hand agreements to (from the coach or a file).
@@ -64,16 +74,19 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
             ModeKind::GoalKick => config::SetPlayKind::GoalKick,
             ModeKind::CornerKick => config::SetPlayKind::CornerKick,
             ModeKind::KickIn => config::SetPlayKind::KickIn,
-            ModeKind::FreeKick | ModeKind::IndirectFreeKick | ModeKind::Offside | ModeKind::Foul => {
-                config::SetPlayKind::FreeKick
-            }
+            ModeKind::FreeKick
+            | ModeKind::IndirectFreeKick
+            | ModeKind::Offside
+            | ModeKind::Foul => config::SetPlayKind::FreeKick,
             _ => return None,
         })
     };
     let phase = match mode.kind {
         ModeKind::PlayOn => Phase::PlayOn,
         ModeKind::BeforeKickOff => Phase::BeforeKickOff,
-        ModeKind::AfterGoal => Phase::AfterGoal { we_scored: us(mode.who) },
+        ModeKind::AfterGoal => Phase::AfterGoal {
+            we_scored: us(mode.who),
+        },
         ModeKind::HalfOver => Phase::HalfTime,
         ModeKind::TimeOver => Phase::TimeOver,
         ModeKind::GoalieCatch => {
@@ -93,16 +106,25 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
     };
     // rcssserver's half_time is in seconds: cycles = half_time * 1000 / simulator_step.
     let sp = &w.params().server;
-    let half_cycles = u32::try_from(sp.half_time.max(0) as i64 * 1000 / i64::from(sp.simulator_step.max(1)))
-        .unwrap_or(3000);
+    let half_cycles =
+        u32::try_from(sp.half_time.max(0) as i64 * 1000 / i64::from(sp.simulator_step.max(1)))
+            .unwrap_or(3000);
     let regulation = half_cycles.saturating_mul(2).max(1);
     let teammates = w
         .teammates()
-        .map(|t| SeenPlayer { unum: t.unum, pos: point(w.to_ours(t.pos.value)), confidence: t.confidence() })
+        .map(|t| SeenPlayer {
+            unum: t.unum,
+            pos: point(w.to_ours(t.pos.value)),
+            confidence: t.confidence(),
+        })
         .collect();
     let opponents = w
         .opponents()
-        .map(|t| SeenPlayer { unum: t.unum, pos: point(w.to_ours(t.pos.value)), confidence: t.confidence() })
+        .map(|t| SeenPlayer {
+            unum: t.unum,
+            pos: point(w.to_ours(t.pos.value)),
+            confidence: t.confidence(),
+        })
         .collect();
     let table = w.interceptions();
     let fastest_teammate = match (table.self_cycles, table.fastest_teammate) {

@@ -8,7 +8,14 @@
 //! - [`team`]: the locker-room agreement's use: internal state, internal behaviours
 //!   (role, formation belief, position map, set plays), and the external behaviour that
 //!   picks the cycle's skill.
+//! - [`agent`]: the agent: world state + internal state + locker-room agreement, and
+//!   the per-cycle order of the architecture.
+//! - [`runtime`]: the player process: the rcssserver connection, the team bus (or
+//!   rcssserver say/hear), the synch-mode think/done loop.
 
+pub mod agent;
+pub mod replay;
+pub mod runtime;
 pub mod skills;
 pub mod team;
 pub mod world;

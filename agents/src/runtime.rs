@@ -10,8 +10,12 @@ use std::time::{Duration, Instant};
 
 use bridge::connection::{ConnectOptions, Connection, ConnectionError};
 use bridge::{PlayMode, ServerMessage};
-use bus::{BusOptions, Intent, Sender, SendContext, ShapingConfig, TeamBus, TeamKey, TeamMessage, TeamName, Transport};
-use config::{Agreement, FormationSwitch, MessageKind, PlayerTelemetry, ShapingParams};
+use bus::{
+    BusOptions, Intent, SendContext, Sender, ShapingConfig, TeamBus, TeamKey, TeamMessage,
+    TeamName, Transport,
+};
+use config::comms::{MessageKind, ShapingParams};
+use config::{Agreement, FormationSwitch, PlayerTelemetry};
 
 use crate::agent::Agent;
 use crate::team::behaviours::{Inbox, Outgoing};
@@ -23,7 +27,7 @@ pub enum Comms {
     /// No team communication at all.
     None,
     /// The zenoh team bus.
-    Bus(BusSetup),
+    Bus(Box<BusSetup>),
     /// rcssserver's own say/hear, 10 characters, rule-compliant.
     Say(ShapingParams),
 }
@@ -55,6 +59,9 @@ pub struct PlayerOptions {
     pub comms: Comms,
     /// Give up when the server is silent this long.
     pub server_timeout: Duration,
+    /// Record every message received and sent to this transcript file (the fixture
+    /// format), for the decision-time benchmark and for debugging a match.
+    pub record: Option<std::path::PathBuf>,
     /// Print `CONNECTED team=T unum=N side=S` on stdout once connected (a supervisor
     /// starting players in order waits for it, as a base team's `start.sh` sleeps).
     pub announce: bool,
@@ -87,6 +94,8 @@ pub enum PlayerError {
     Bus(#[from] bus::BusError),
     #[error("bad team name for the bus: {0}")]
     TeamName(String),
+    #[error("recording to {0}: {1}")]
+    Record(std::path::PathBuf, std::io::Error),
 }
 
 /// Team messages to send at most this often (cycles), besides the ones the internal
@@ -107,36 +116,59 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
     let copts = ConnectOptions::default();
     let (mut conn, init) = match opts.reconnect {
         Some(unum) => Connection::reconnect_player(opts.server, &opts.team, unum, copts).await?,
-        None => Connection::player(opts.server, &opts.team, opts.version, opts.goalie, copts).await?,
+        None => {
+            Connection::player(opts.server, &opts.team, opts.version, opts.goalie, copts).await?
+        }
     };
     let unum = init.unum.unwrap_or(1);
     tracing::info!(team = %opts.team, unum, side = ?init.side, "connected");
     if opts.announce {
         use std::io::Write;
         let mut out = std::io::stdout().lock();
-        let _ = writeln!(out, "CONNECTED team={} unum={unum} side={}", opts.team, init.side.as_str());
+        let _ = writeln!(
+            out,
+            "CONNECTED team={} unum={unum} side={}",
+            opts.team,
+            init.side.as_str()
+        );
         let _ = out.flush();
     }
-    let mut world = WorldState::new(WorldConfig { team_name: opts.team.clone(), goalie: opts.goalie });
+    let mut world = WorldState::new(WorldConfig {
+        team_name: opts.team.clone(),
+        goalie: opts.goalie,
+    });
     world.handle_init(init.side, unum, init.play_mode);
     let mut agent = Agent::new(world, opts.agreement.clone(), unum, opts.goalie, opts.rigid);
 
-    let mut comm = Comm { bus: None, say: None, last_intent: None, last_ball_report: 0, last_telemetry: None };
+    let mut comm = Comm {
+        bus: None,
+        say: None,
+        last_intent: None,
+        last_ball_report: 0,
+        last_telemetry: None,
+    };
     match &opts.comms {
         Comms::None => {}
         Comms::Say(shaping) => {
-            let cfg = ShapingConfig::from_params(shaping).map_err(bus::BusError::from)?;
+            let cfg = ShapingConfig::from_params(shaping)?;
             let me = bus::Unum::new(unum)?;
             comm.say = Some(bus::SayTransport::new(me, cfg));
         }
         Comms::Bus(setup) => {
-            let team = TeamName::new(&opts.team).map_err(|e| PlayerError::TeamName(e.to_string()))?;
-            let cfg = ShapingConfig::from_params(&setup.shaping)
-                .map_err(bus::BusError::from)?
+            let team =
+                TeamName::new(&opts.team).map_err(|e| PlayerError::TeamName(e.to_string()))?;
+            let cfg = ShapingConfig::from_params(&setup.shaping)?
                 .with_seed(setup.seed ^ u64::from(unum))
                 .with_stoppages_as_sync_points(setup.stoppages_are_sync_points);
             let me = Sender::Player(bus::Unum::new(unum)?);
-            let bus = TeamBus::open(&setup.config, team, me, setup.key.clone(), BusOptions::new(cfg)).await?;
+            let mut bus = TeamBus::open(
+                &setup.config,
+                team,
+                me,
+                setup.key.clone(),
+                BusOptions::new(cfg),
+            )
+            .await?;
             // A late or restarted player asks the coach for the team's agreement at once.
             if let Ok(Some(r)) = bus.fetch_agreement(Duration::from_millis(300)).await {
                 match r.decode::<Agreement>() {
@@ -144,7 +176,12 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
                         let v = a.version().to_string();
                         if agent.locker_mut().replace_now(a) {
                             tracing::info!(version = %v, "took the team's agreement from the coach");
-                            agent.internal = crate::team::internal::InternalState::new(unum, opts.goalie, agent.locker(), opts.rigid);
+                            agent.internal = crate::team::internal::InternalState::new(
+                                unum,
+                                opts.goalie,
+                                agent.locker(),
+                                opts.rigid,
+                            );
                         }
                     }
                     Err(e) => tracing::warn!(error = %e, "the coach's agreement did not decode"),
@@ -154,13 +191,22 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
         }
     }
 
+    let mut recorder = match &opts.record {
+        Some(path) => Some(Recorder::create(path, &opts, unum, init.side)?),
+        None => None,
+    };
     let mut synch = false;
+    let mut game_over = false;
     let mut decision_us = Vec::with_capacity(8000);
     let mut last_heard = Instant::now();
     loop {
         let msg = match conn.recv_within(Duration::from_millis(500)).await {
             Ok(m) => m,
             Err(ConnectionError::Timeout { .. }) => {
+                if game_over && last_heard.elapsed() > Duration::from_secs(1) {
+                    let _ = conn.bye().await;
+                    return Ok(finish(&agent, ExitReason::GameOver, decision_us));
+                }
                 if last_heard.elapsed() > opts.server_timeout {
                     tracing::warn!("the server is silent; leaving");
                     return Ok(finish(&agent, ExitReason::ServerGone, decision_us));
@@ -175,10 +221,21 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
         };
         let received = Instant::now();
         last_heard = received;
+        if let Some(r) = recorder.as_mut() {
+            r.received(&msg, agent.world.time());
+        }
         if let ServerMessage::ServerParam(p) = &msg {
             synch = p.synch_mode;
         }
-        if let ServerMessage::Hear { time, heard: bridge::server_msg::Heard::Teammate { unum: from, msg: text, .. } } = &msg
+        if let ServerMessage::Hear {
+            time,
+            heard:
+                bridge::server_msg::Heard::Teammate {
+                    unum: from,
+                    msg: text,
+                    ..
+                },
+        } = &msg
             && let Some(say) = comm.say.as_mut()
             && let Ok(from) = bus::Unum::new(*from)
         {
@@ -191,19 +248,28 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
             _ => false,
         };
         if agent.world.game().play_mode == PlayMode::TimeOver {
+            // The match is over. Keep answering (think) with (done) while the server
+            // counts its game_over_wait (in synch mode it waits for everyone), then leave
+            // when it falls silent.
+            if !game_over {
+                game_over = true;
+                tracing::info!(cycle = agent.world.time(), "time over");
+                if let Some(b) = comm.bus.take() {
+                    let _ = b.close().await;
+                }
+            }
             if synch && matches!(msg, ServerMessage::Think) {
                 let _ = conn.done().await;
             }
-            let _ = conn.bye().await;
-            if let Some(b) = comm.bus.take() {
-                let _ = b.close().await;
-            }
-            return Ok(finish(&agent, ExitReason::GameOver, decision_us));
+            continue;
         }
         if !act {
             continue;
         }
-        cycle(&mut agent, &mut comm, &mut conn).await?;
+        let sent = cycle(&mut agent, &mut comm, &mut conn).await?;
+        if let Some(r) = recorder.as_mut() {
+            r.sent(&sent, agent.world.time());
+        }
         decision_us.push(received.elapsed().as_micros().min(u128::from(u32::MAX)) as u32);
         if synch {
             conn.done().await?;
@@ -212,14 +278,23 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
 }
 
 fn finish(agent: &Agent, reason: ExitReason, decision_us: Vec<u32>) -> PlayerExit {
-    PlayerExit { unum: agent.world.me().unum, cycles: agent.world.time(), reason, decision_us }
+    PlayerExit {
+        unum: agent.world.me().unum,
+        cycles: agent.world.time(),
+        reason,
+        decision_us,
+    }
 }
 
 fn to_f32(v: Vec2) -> (f32, f32) {
     (v.x as f32, v.y as f32)
 }
 
-async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Result<(), PlayerError> {
+async fn cycle(
+    agent: &mut Agent,
+    comm: &mut Comm,
+    conn: &mut Connection,
+) -> Result<Vec<bridge::PlayerCommand>, PlayerError> {
     agent.world.update_before_decision();
     let cycle = agent.world.time();
     let me_pos = agent.world.me().pos;
@@ -239,15 +314,21 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
             match r.envelope.kind {
                 MessageKind::Agreement => match r.decode::<Agreement>() {
                     Ok(a) => inbox.agreement = Some(a),
-                    Err(e) => tracing::warn!(error = %e, "an agreement from the coach did not decode"),
+                    Err(e) => {
+                        tracing::warn!(error = %e, "an agreement from the coach did not decode")
+                    }
                 },
                 MessageKind::Formation => match r.decode::<FormationSwitch>() {
-                    Ok(sw) if sw.agreement_version == agent.internal.agreement_version
-                        || agent.locker().pending_version() == Some(sw.agreement_version.as_str()) =>
+                    Ok(sw)
+                        if sw.agreement_version == agent.internal.agreement_version
+                            || agent.locker().pending_version()
+                                == Some(sw.agreement_version.as_str()) =>
                     {
                         inbox.formation_switch = Some((sw.formation, sw.effective_cycle));
                     }
-                    Ok(sw) => tracing::debug!(for_version = %sw.agreement_version, "formation switch for another agreement ignored"),
+                    Ok(sw) => {
+                        tracing::debug!(for_version = %sw.agreement_version, "formation switch for another agreement ignored")
+                    }
                     Err(e) => tracing::warn!(error = %e, "a formation switch did not decode"),
                 },
                 _ => {}
@@ -259,7 +340,9 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
         heard.extend(Transport::receive(s, cycle));
     }
     for h in heard {
-        let bus::Sender::Player(from) = h.from else { continue };
+        let bus::Sender::Player(from) = h.from else {
+            continue;
+        };
         let from = from.get();
         match h.message {
             TeamMessage::Ball { pos, vel, cycle: c } => agent.world.hear_teammate_ball(
@@ -268,13 +351,28 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
                 c,
                 0.8,
             ),
-            TeamMessage::Intent { intent, target, cycle: c } => {
-                agent.world.hear_teammate_intent(from, intent, Vec2::new(f64::from(target.0), f64::from(target.1)), c)
-            }
-            TeamMessage::RoleSwitch { position, swap_with, cycle: c } => {
-                inbox.role_switches.push((from, position, swap_with.map(|u| u.get()), c))
-            }
-            TeamMessage::Mark { marker, opponent, cycle: c } => inbox.marks.push((from, marker.get(), opponent.get(), c)),
+            TeamMessage::Intent {
+                intent,
+                target,
+                cycle: c,
+            } => agent.world.hear_teammate_intent(
+                from,
+                intent,
+                Vec2::new(f64::from(target.0), f64::from(target.1)),
+                c,
+            ),
+            TeamMessage::RoleSwitch {
+                position,
+                swap_with,
+                cycle: c,
+            } => inbox
+                .role_switches
+                .push((from, position, swap_with.map(|u| u.get()), c)),
+            TeamMessage::Mark {
+                marker,
+                opponent,
+                cycle: c,
+            } => inbox.marks.push((from, marker.get(), opponent.get(), c)),
             TeamMessage::Pass { .. } => {}
         }
     }
@@ -286,14 +384,21 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
     let mut say_msgs: Vec<TeamMessage> = Vec::new();
     for o in outgoing {
         match o {
-            Outgoing::RoleSwitch { position, swap_with } => say_msgs.push(TeamMessage::RoleSwitch {
+            Outgoing::RoleSwitch {
+                position,
+                swap_with,
+            } => say_msgs.push(TeamMessage::RoleSwitch {
                 position,
                 swap_with: swap_with.and_then(|u| bus::Unum::new(u).ok()),
                 cycle,
             }),
             Outgoing::Mark { marker, opponent } => {
                 if let (Ok(m), Ok(o)) = (bus::Unum::new(marker), bus::Unum::new(opponent)) {
-                    say_msgs.push(TeamMessage::Mark { marker: m, opponent: o, cycle });
+                    say_msgs.push(TeamMessage::Mark {
+                        marker: m,
+                        opponent: o,
+                        cycle,
+                    });
                 }
             }
         }
@@ -301,12 +406,22 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
     if let Some((to, target)) = decision.passed_to
         && let Ok(r) = bus::Unum::new(to)
     {
-        say_msgs.push(TeamMessage::Pass { receiver: r, target: to_f32(target), cycle });
+        say_msgs.push(TeamMessage::Pass {
+            receiver: r,
+            target: to_f32(target),
+            cycle,
+        });
     }
-    let intent_changed = comm.last_intent.is_none_or(|(c, at)| c != decision.chasing || cycle.saturating_sub(at) >= 10);
+    let intent_changed = comm
+        .last_intent
+        .is_none_or(|(c, at)| c != decision.chasing || cycle.saturating_sub(at) >= 10);
     if decision.chasing && intent_changed {
         let target = agent.world.interceptions().self_point.unwrap_or(me_pos);
-        say_msgs.push(TeamMessage::Intent { intent: Intent::GoToBall, target: to_f32(target), cycle });
+        say_msgs.push(TeamMessage::Intent {
+            intent: Intent::GoToBall,
+            target: to_f32(target),
+            cycle,
+        });
     }
     if intent_changed {
         comm.last_intent = Some((decision.chasing, cycle));
@@ -316,7 +431,11 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
         && cycle.saturating_sub(comm.last_ball_report) >= BALL_REPORT_PERIOD
     {
         let vel = b.vel.map(|v| v.value).unwrap_or(Vec2::zeros());
-        say_msgs.push(TeamMessage::Ball { pos: to_f32(b.pos.value), vel: to_f32(vel), cycle });
+        say_msgs.push(TeamMessage::Ball {
+            pos: to_f32(b.pos.value),
+            vel: to_f32(vel),
+            cycle,
+        });
         comm.last_ball_report = cycle;
     }
     if let Some(b) = comm.bus.as_mut() {
@@ -327,7 +446,9 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
         }
         let t = &agent.internal;
         let due = comm.last_telemetry.as_ref().is_none_or(|(c, v, f)| {
-            cycle.saturating_sub(*c) >= TELEMETRY_PERIOD || *v != t.agreement_version || *f != t.formation.name
+            cycle.saturating_sub(*c) >= TELEMETRY_PERIOD
+                || *v != t.agreement_version
+                || *f != t.formation.name
         });
         if due {
             let report = PlayerTelemetry {
@@ -342,7 +463,8 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
             if let Err(e) = b.publish_telemetry(&format!("player/{}", t.unum), &report) {
                 tracing::debug!(error = %e, "telemetry publish failed");
             }
-            comm.last_telemetry = Some((cycle, t.agreement_version.clone(), t.formation.name.clone()));
+            comm.last_telemetry =
+                Some((cycle, t.agreement_version.clone(), t.formation.name.clone()));
         }
     }
     if let Some(s) = comm.say.as_mut() {
@@ -357,5 +479,72 @@ async fn cycle(agent: &mut Agent, comm: &mut Comm, conn: &mut Connection) -> Res
     let list = cmds.to_player_commands();
     conn.send_player(&list).await?;
     agent.world.commands_sent(&cmds);
-    Ok(())
+    Ok(list)
+}
+
+/// Writes the transcript of a player's connection (`<`/`>` lines, like the fixtures).
+struct Recorder {
+    out: std::io::BufWriter<std::fs::File>,
+    buf: Vec<u8>,
+}
+
+impl Recorder {
+    fn create(
+        path: &std::path::Path,
+        opts: &PlayerOptions,
+        unum: u8,
+        side: bridge::Side,
+    ) -> Result<Self, PlayerError> {
+        use std::io::Write;
+        let f = std::fs::File::create(path).map_err(|e| PlayerError::Record(path.to_owned(), e))?;
+        let mut out = std::io::BufWriter::new(f);
+        let init = bridge::PlayerCommand::Init {
+            team: opts.team.as_str().into(),
+            version: Some(f64::from(opts.version)),
+            goalie: opts.goalie,
+        };
+        let reply = ServerMessage::InitPlayer {
+            side,
+            unum,
+            play_mode: PlayMode::BeforeKickOff,
+        };
+        let _ = writeln!(out, "# recorded by lockerroom player");
+        let _ = writeln!(
+            out,
+            "> 6000 0 {}",
+            String::from_utf8_lossy(&init.to_bytes())
+        );
+        let _ = writeln!(
+            out,
+            "< 6000 0 {}",
+            String::from_utf8_lossy(&reply.to_bytes())
+        );
+        Ok(Recorder {
+            out,
+            buf: Vec::with_capacity(4096),
+        })
+    }
+
+    fn line(&mut self, dir: char, time: u32) {
+        use std::io::Write;
+        let text = String::from_utf8_lossy(&self.buf).replace('\n', "\\n");
+        let _ = writeln!(self.out, "{dir} 6000 {time} {text}");
+    }
+
+    fn received(&mut self, msg: &ServerMessage, time: u32) {
+        self.buf.clear();
+        msg.encode(&mut self.buf);
+        self.line('<', time);
+    }
+
+    fn sent(&mut self, cmds: &[bridge::PlayerCommand], time: u32) {
+        if cmds.is_empty() {
+            return;
+        }
+        self.buf.clear();
+        for c in cmds {
+            c.encode(&mut self.buf);
+        }
+        self.line('>', time);
+    }
 }

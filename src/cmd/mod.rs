@@ -1,7 +1,12 @@
-pub mod decode;
+pub mod agreement;
+pub mod bench;
 pub mod bus;
 pub mod coach;
-pub mod agreement;
-pub mod server;
-pub mod trace_check;
+pub mod decode;
+pub mod matchup;
+pub mod player;
 pub mod replay;
+pub mod server;
+pub mod supervise;
+pub mod team;
+pub mod trace_check;

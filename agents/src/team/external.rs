@@ -39,6 +39,10 @@ pub struct Decision {
     pub label: &'static str,
 }
 
+fn dist(a: Vec2, b: Vec2) -> f64 {
+    (a - b).norm()
+}
+
 fn v(p: Point) -> Vec2 {
     Vec2::new(p.x, p.y)
 }
@@ -78,17 +82,24 @@ pub fn decide(w: &WorldState, st: &InternalState) -> Decision {
 }
 
 fn set(d: &mut Decision, o: Outcome, label: &'static str) -> bool {
-    if let Some(body) = o.body() {
-        d.commands.replace_body(body);
-        d.label = label;
-        true
-    } else {
-        false
+    // A skill's command with a non-finite number is refused by the effector; then the
+    // cycle goes without a body command rather than sending garbage.
+    match o.body() {
+        Some(body) if d.commands.replace_body(body).is_ok() => {
+            d.label = label;
+            true
+        }
+        _ => false,
     }
 }
 
 fn finish_neck(w: &WorldState, d: &mut Decision) {
-    NeckControl::new().decide(w, &d.commands).apply(&mut d.commands);
+    if let Err(e) = NeckControl::new()
+        .decide(w, &d.commands)
+        .apply(&mut d.commands)
+    {
+        tracing::debug!(error = %e, "neck/view command refused");
+    }
 }
 
 /// Go to `p` unless within `tol`; then face the ball.
@@ -109,9 +120,13 @@ fn before_kick_off(w: &WorldState, st: &InternalState, d: &mut Decision) {
     };
     let spot = Point::new(spot.x.min(-0.5), spot.y);
     let target = abs(w, spot);
-    if w.me().pos.distance(&target) > 1.0 && w.me().counters.r#move < 50 {
-        d.commands.replace_body(BodyCommand::move_to(w, target));
-        d.label = "move";
+    if dist(w.me().pos, target) > 1.0 && w.me().counters.r#move < 50 {
+        if d.commands
+            .replace_body(BodyCommand::move_to(w.me().side, target))
+            .is_ok()
+        {
+            d.label = "move";
+        }
     } else if let Some(b) = w.ball() {
         set(d, TurnTo::point(b.pos.value).execute(w), "face");
     }
@@ -141,14 +156,24 @@ fn our_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
         return;
     }
     if !kicker {
-        let spot = st.set_play.as_ref().map(|sp| abs(w, sp.location)).unwrap_or(abs(w, st.target.spot));
+        let spot = st
+            .set_play
+            .as_ref()
+            .map(|sp| abs(w, sp.location))
+            .unwrap_or(abs(w, st.target.spot));
         go_or_face(w, spot, 1.0, d, "set-play-position");
         return;
     }
     if !w.me().kickable {
-        let o = Intercept::new().stamina(StaminaPolicy::urgent(w.params())).execute(w);
+        let o = Intercept::new()
+            .stamina(StaminaPolicy::urgent(w.params()))
+            .execute(w);
         if !set(d, o, "set-play-approach") {
-            set(d, GoTo::new(ball_pos).tolerance(0.5).execute(w), "set-play-approach");
+            set(
+                d,
+                GoTo::new(ball_pos).tolerance(0.5).execute(w),
+                "set-play-approach",
+            );
         }
         return;
     }
@@ -168,7 +193,11 @@ fn our_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
         Some(SetPlayAction::PassTo { unum, target }) => {
             d.passed_to = Some((*unum, abs(w, *target)));
             let p = Pass::to_player(*unum).execute(w);
-            if p.is_act() { p } else { KickTo::new(abs(w, *target), KickSpeed::Arrival(1.2)).execute(w) }
+            if p.is_act() {
+                p
+            } else {
+                KickTo::new(abs(w, *target), KickSpeed::Arrival(1.2)).execute(w)
+            }
         }
         Some(SetPlayAction::Shoot) => Shoot::new().execute(w),
         Some(SetPlayAction::KickTo(p)) => KickTo::new(abs(w, *p), KickSpeed::Max).execute(w),
@@ -184,7 +213,11 @@ fn our_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
 }
 
 fn their_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
-    let spot = st.set_play.as_ref().map(|sp| abs(w, sp.location)).unwrap_or(abs(w, st.target.spot));
+    let spot = st
+        .set_play
+        .as_ref()
+        .map(|sp| abs(w, sp.location))
+        .unwrap_or(abs(w, st.target.spot));
     if st.goalie {
         let o = GoaliePosition::new().execute(w);
         if set(d, o, "goalie-position") {
@@ -195,10 +228,10 @@ fn their_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
 }
 
 fn nearest_teammate_is_me(w: &WorldState, p: Vec2) -> bool {
-    let mine = w.me().pos.distance(&p);
+    let mine = dist(w.me().pos, p);
     w.teammates()
         .filter(|t| t.confidence() > 0.2 && !t.goalie)
-        .all(|t| t.pos.value.distance(&p) > mine - 0.01)
+        .all(|t| dist(t.pos.value, p) > mine - 0.01)
 }
 
 fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
@@ -221,7 +254,11 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         if set(d, o, "intercept") {
             return;
         }
-        set(d, GoTo::new(ball.pos.value).tolerance(0.5).execute(w), "chase");
+        set(
+            d,
+            GoTo::new(ball.pos.value).tolerance(0.5).execute(w),
+            "chase",
+        );
         return;
     }
     // Marking: between the assigned opponent and our goal, when the ball is in our half.
@@ -230,7 +267,9 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         && w.to_ours(ball.pos.value).x < 10.0
     {
         let goal = w.our_goal();
-        let dir = (goal - o.pos.value).try_normalize(1e-9).unwrap_or(Vec2::new(-1.0, 0.0));
+        let dir = (goal - o.pos.value)
+            .try_normalize(1e-9)
+            .unwrap_or(Vec2::new(-1.0, 0.0));
         let spot = o.pos.value + dir * 1.5;
         go_or_face(w, spot, 1.0, d, "mark");
         return;
@@ -245,14 +284,20 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
 /// are fastest to.
 fn should_chase(w: &WorldState, st: &InternalState) -> bool {
     let table = w.interceptions();
-    let Some(mine) = table.self_cycles else { return false };
+    let Some(mine) = table.self_cycles else {
+        return false;
+    };
     let teammate = table.fastest_teammate.map(|(_, c)| c).unwrap_or(u32::MAX);
     let fastest = mine <= teammate;
     // A teammate going for it and within two cycles of me keeps it.
     let announced = w.teammates().any(|t| {
         t.unum.is_some_and(|u| {
-            w.teammate_intent(u).is_some_and(|i| i.age <= 3 && matches!(i.intent, bus::Intent::GoToBall))
-                && table.entries.iter().any(|e| e.unum == Some(u) && e.cycles <= mine + 2)
+            w.teammate_intent(u)
+                .is_some_and(|i| i.age <= 3 && matches!(i.intent, bus::Intent::GoToBall))
+                && table
+                    .entries
+                    .iter()
+                    .any(|e| e.unum == Some(u) && e.cycles <= mine + 2)
         })
     });
     let in_range = table
@@ -266,7 +311,9 @@ fn should_chase(w: &WorldState, st: &InternalState) -> bool {
     // unit also closes down (max_chasers), else only the fastest goes.
     let second = st.target.max_chasers >= 2
         && in_range
-        && table.fastest_opponent.is_some_and(|(_, c)| c + 3 < mine.min(teammate))
+        && table
+            .fastest_opponent
+            .is_some_and(|(_, c)| c + 3 < mine.min(teammate))
         && mine <= teammate + 3;
     (fastest && !announced) || second
 }
@@ -281,11 +328,11 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
     let me = w.me().pos;
     let ours = w.to_ours(me);
     let goal = w.their_goal();
-    let to_goal = me.distance(&goal);
+    let to_goal = dist(me, goal);
     let pressure = w
         .opponents()
         .filter(|o| o.confidence() > 0.3)
-        .map(|o| o.pos.value.distance(&me))
+        .map(|o| dist(o.pos.value, me))
         .fold(f64::INFINITY, f64::min);
     if to_goal < 22.0
         && let Some(t) = shoot::best_target(w)
@@ -316,7 +363,11 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
     }
     d.label = "hold";
     let o = HoldBall::new().execute(w);
-    if o.is_act() { o } else { Clear::new().execute(w) }
+    if o.is_act() {
+        o
+    } else {
+        Clear::new().execute(w)
+    }
 }
 
 /// Toward their goal, bent away from the nearest opponent in front.
@@ -364,8 +415,8 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2)> {
     for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
         let Some(unum) = t.unum else { continue };
         let p = t.pos.value;
-        let dist = p.distance(&me);
-        if !(5.0..35.0).contains(&dist) {
+        let pass_len = dist(p, me);
+        if !(5.0..35.0).contains(&pass_len) {
             continue;
         }
         let tx = w.to_ours(p).x;
@@ -381,15 +432,15 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2)> {
             }
             let closest = me + line * along.clamp(0.0, 1.0);
             // An opponent this close to the line at that point reaches it before the ball.
-            o.pos.value.distance(&closest) > 1.5 + along * dist * 0.35
+            dist(o.pos.value, closest) > 1.5 + along * pass_len * 0.35
         });
         if !safe {
             continue;
         }
-        let gain = tx - my_x + 10.0 - t.pos.value.distance(&w.their_goal()) * 0.2;
+        let gain = tx - my_x + 10.0 - dist(t.pos.value, w.their_goal()) * 0.2;
         let free = w
             .opponents()
-            .map(|o| o.pos.value.distance(&p))
+            .map(|o| dist(o.pos.value, p))
             .fold(f64::INFINITY, f64::min)
             .min(10.0);
         let score = gain + free;
@@ -418,8 +469,13 @@ fn goalie_play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     }
     let table = w.interceptions();
     let danger = w.in_our_penalty_area(ball.pos.value)
-        && table.self_cycles.is_some_and(|c| c <= table.fastest_opponent.map(|x| x.1).unwrap_or(u32::MAX) + 1);
-    if danger || (should_chase(w, st) && w.in_our_penalty_area(table.self_point.unwrap_or(ball.pos.value))) {
+        && table
+            .self_cycles
+            .is_some_and(|c| c <= table.fastest_opponent.map(|x| x.1).unwrap_or(u32::MAX) + 1);
+    if danger
+        || (should_chase(w, st)
+            && w.in_our_penalty_area(table.self_point.unwrap_or(ball.pos.value)))
+    {
         d.chasing = true;
         let o = Intercept::new().catchable().execute(w);
         if set(d, o, "goalie-intercept") {

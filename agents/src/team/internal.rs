@@ -240,7 +240,10 @@ impl LockerRoom {
     /// the team on the agreement the others already hold.
     pub fn replace_now(&mut self, agreement: Agreement) -> bool {
         self.pending = None;
-        matches!(self.slot.offer(Ok(agreement)), Ok(config::Offered::Adopted { .. }))
+        matches!(
+            self.slot.offer(Ok(agreement)),
+            Ok(config::Offered::Adopted { .. })
+        )
     }
 
     /// Adopt the pending agreement (called at a kick-off). Returns whether one was adopted.

@@ -8,5 +8,6 @@
 //!   positions, marking).
 
 pub mod behaviours;
+pub mod external;
 pub mod internal;
 pub mod situation;

@@ -1,0 +1,141 @@
+//! `lockerroom player`: one player as its own process, against any rcssserver.
+
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use agents::runtime::{BusSetup, Comms, ExitReason, PlayerOptions};
+use anyhow::{Context, Result, anyhow, bail};
+use config::Agreement;
+
+/// How team messages travel during play.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CommsMode {
+    /// The zenoh team bus (the default).
+    Bus,
+    /// rcssserver's say/hear, 10 characters a message (rule-compliant).
+    Server,
+    /// No team messages.
+    None,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The team name (rcssserver's `init TEAM`).
+    #[arg(long)]
+    pub team: String,
+    /// The uniform number this process plays; with --reconnect, the one to take back.
+    /// rcssserver assigns numbers in connection order, so start players in order.
+    #[arg(long)]
+    pub unum: Option<u8>,
+    /// Connect as the goalie.
+    #[arg(long)]
+    pub goalie: bool,
+    #[arg(long, default_value = "127.0.0.1")]
+    pub host: String,
+    #[arg(long, default_value_t = 6000)]
+    pub port: u16,
+    /// rcssserver protocol version.
+    #[arg(long, default_value_t = 19, value_parser = clap::value_parser!(u32).range(15..=19))]
+    pub version: u32,
+    /// The locker-room agreement file (or a shipped name: default, attacking).
+    #[arg(long)]
+    pub agreement: Option<PathBuf>,
+    /// The paper's rigid baseline: fixed home positions, no ball reaction within the
+    /// range, no role switching, no set plays.
+    #[arg(long)]
+    pub rigid: bool,
+    /// Reconnect (rcssserver `reconnect TEAM UNUM`) instead of a fresh init.
+    #[arg(long, requires = "unum")]
+    pub reconnect: bool,
+    /// How team messages travel during play.
+    #[arg(long, value_enum, default_value = "bus")]
+    pub comms: CommsMode,
+    /// Seed for the shaping layer's draws.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Record the connection's transcript (received and sent datagrams) to this file.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Leave when the server is silent this many seconds.
+    #[arg(long, default_value_t = 30)]
+    pub server_timeout: u64,
+    #[command(flatten)]
+    pub bus: bus::BusArgs,
+}
+
+pub fn load_agreement(path: Option<&PathBuf>) -> Result<Agreement> {
+    match path {
+        None => Ok(Agreement::default_shipped()),
+        Some(p) if !p.exists() => match Agreement::shipped(&p.to_string_lossy()) {
+            Some(r) => r.map_err(|e| anyhow!("{e}")),
+            None => bail!(
+                "agreement file {} does not exist (and is no shipped agreement)",
+                p.display()
+            ),
+        },
+        Some(p) => Agreement::load(p).map_err(|e| anyhow!("{e}")),
+    }
+}
+
+fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
+    (host, port)
+        .to_socket_addrs()
+        .with_context(|| format!("resolving {host}:{port}"))?
+        .next()
+        .ok_or_else(|| anyhow!("{host}:{port} resolves to no address"))
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let agreement = load_agreement(args.agreement.as_ref())?;
+    let server = resolve(&args.host, args.port)?;
+    let proto = agreement.protocol().clone();
+    let comms = match args.comms {
+        CommsMode::None => Comms::None,
+        CommsMode::Bus if !args.bus.enabled() => Comms::None,
+        CommsMode::Server => Comms::Say(args.bus.shaping_params(Some(&proto.during_play))),
+        CommsMode::Bus => {
+            let key = args
+                .bus
+                .team_key()
+                .map_err(|e| anyhow!("{e} (or run with --no-bus)"))?;
+            Comms::Bus(Box::new(BusSetup {
+                config: args.bus.bus_config(),
+                key,
+                shaping: args.bus.shaping_params(Some(&proto.during_play)),
+                stoppages_are_sync_points: proto.stoppages_are_sync_points,
+                seed: args.seed,
+            }))
+        }
+    };
+    let opts = PlayerOptions {
+        team: args.team.clone(),
+        goalie: args.goalie,
+        server,
+        version: args.version,
+        agreement,
+        rigid: args.rigid,
+        reconnect: if args.reconnect { args.unum } else { None },
+        comms,
+        server_timeout: Duration::from_secs(args.server_timeout),
+        announce: true,
+        record: args.record.clone(),
+    };
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("starting the tokio runtime")?;
+    let exit = rt
+        .block_on(agents::runtime::run(opts))
+        .map_err(|e| anyhow!("{e}"))?;
+    if let Ok(path) = std::env::var("LOCKERROOM_DECISION_TIMES") {
+        // For the decision-time benchmark: one line of microseconds per decision.
+        let text: String = exit.decision_us.iter().map(|u| format!("{u}\n")).collect();
+        std::fs::write(&path, text).with_context(|| format!("writing {path}"))?;
+    }
+    match exit.reason {
+        ExitReason::GameOver => Ok(()),
+        ExitReason::ServerGone => bail!("the server went silent at cycle {}", exit.cycles),
+    }
+}
