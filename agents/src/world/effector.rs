@@ -37,7 +37,10 @@ impl BodyCommand {
     /// frame of the wire: rcssserver mirrors the right team's moves).
     pub fn move_to(side: Option<bridge::types::Side>, p: Vec2) -> BodyCommand {
         let s = side.map_or(1.0, |s| s.sign());
-        BodyCommand::Move { x: p.x * s, y: p.y * s }
+        BodyCommand::Move {
+            x: p.x * s,
+            y: p.y * s,
+        }
     }
 
     /// The wire command.
@@ -220,11 +223,18 @@ mod tests {
         assert!(c.is_empty());
         c.set_body(BodyCommand::Turn { moment: 30.0 }).unwrap();
         assert_eq!(
-            c.set_body(BodyCommand::Dash { power: 100.0, dir: 0.0 }),
+            c.set_body(BodyCommand::Dash {
+                power: 100.0,
+                dir: 0.0
+            }),
             Err(EffectorError::BodyAlreadySet)
         );
         assert_eq!(c.body(), Some(&BodyCommand::Turn { moment: 30.0 }));
-        c.replace_body(BodyCommand::Kick { power: 50.0, dir: 0.0 }).unwrap();
+        c.replace_body(BodyCommand::Kick {
+            power: 50.0,
+            dir: 0.0,
+        })
+        .unwrap();
         c.set_turn_neck(20.0).unwrap();
         assert_eq!(c.set_turn_neck(10.0), Err(EffectorError::NeckAlreadySet));
         assert_eq!(
@@ -234,7 +244,13 @@ mod tests {
         c.set_view(ViewWidth::Narrow);
         let cmds = c.to_player_commands();
         assert_eq!(cmds.len(), 3);
-        assert_eq!(cmds[0], PlayerCommand::Kick { power: 50.0, dir: 0.0 });
+        assert_eq!(
+            cmds[0],
+            PlayerCommand::Kick {
+                power: 50.0,
+                dir: 0.0
+            }
+        );
         let mut out = Vec::new();
         for x in &cmds {
             x.encode(&mut out);

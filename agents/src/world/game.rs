@@ -69,9 +69,21 @@ pub fn mode_kind(pm: PlayMode) -> ModeKind {
         AfterGoalL | AfterGoalR => ModeKind::AfterGoal,
         DropBall => ModeKind::DropBall,
         OffsideL | OffsideR => ModeKind::Offside,
-        FoulChargeL | FoulChargeR | FoulPushL | FoulPushR | FoulMultipleAttackerL
-        | FoulMultipleAttackerR | FoulBallOutL | FoulBallOutR | BackPassL | BackPassR
-        | FreeKickFaultL | FreeKickFaultR | CatchFaultL | CatchFaultR | IllegalDefenseL
+        FoulChargeL
+        | FoulChargeR
+        | FoulPushL
+        | FoulPushR
+        | FoulMultipleAttackerL
+        | FoulMultipleAttackerR
+        | FoulBallOutL
+        | FoulBallOutR
+        | BackPassL
+        | BackPassR
+        | FreeKickFaultL
+        | FreeKickFaultR
+        | CatchFaultL
+        | CatchFaultR
+        | IllegalDefenseL
         | IllegalDefenseR => ModeKind::Foul,
         PenaltyKickL | PenaltyKickR | PenaltySetupL | PenaltySetupR | PenaltyReadyL
         | PenaltyReadyR | PenaltyTakenL | PenaltyTakenR | PenaltyMissL | PenaltyMissR
@@ -250,7 +262,13 @@ mod tests {
         assert_eq!(g.mode().who, Some(Who::Them));
         g.set_play_mode(PlayMode::FoulChargeL, 3);
         assert!(g.is_our_set_play());
-        g.on_referee(&RefereeMsg::Goal { side: Side::Left, score: 2 }, 4);
+        g.on_referee(
+            &RefereeMsg::Goal {
+                side: Side::Left,
+                score: 2,
+            },
+            4,
+        );
         assert_eq!((g.our_score, g.their_score), (0, 2));
         assert_eq!(g.play_mode, PlayMode::AfterGoalL);
         assert!(g.can_move());
@@ -260,7 +278,13 @@ mod tests {
         // Our goalie (right side) catches: free_kick_r, as GoalieCatch of ours.
         g.on_referee(&RefereeMsg::GoalieCatchBall(Side::Right), 6);
         g.on_referee(&RefereeMsg::PlayMode(PlayMode::FreeKickR), 6);
-        assert_eq!(g.mode(), GameMode { kind: ModeKind::GoalieCatch, who: Some(Who::Us) });
+        assert_eq!(
+            g.mode(),
+            GameMode {
+                kind: ModeKind::GoalieCatch,
+                who: Some(Who::Us)
+            }
+        );
         assert!(g.is_our_set_play());
         g.on_referee(&RefereeMsg::PlayMode(PlayMode::PlayOn), 7);
         assert_eq!(g.goalie_caught, None);

@@ -4,7 +4,9 @@
 //! degrees in (-180, 180] (rcssserver's command and percept unit), converted to radians
 //! only for trigonometry.
 
-use bridge::field::{PENALTY_AREA_HALF_WIDTH, PENALTY_AREA_LENGTH, PITCH_HALF_LENGTH, PITCH_HALF_WIDTH};
+use bridge::field::{
+    PENALTY_AREA_HALF_WIDTH, PENALTY_AREA_LENGTH, PITCH_HALF_LENGTH, PITCH_HALF_WIDTH,
+};
 use bridge::params::ServerParams;
 
 /// A point or velocity on the field (metres, metres per cycle).

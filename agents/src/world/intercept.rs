@@ -124,12 +124,25 @@ impl DashTable {
     }
 
     /// The fewest dashes `j <= n` that leave the player within `slack` of `along` at the
-    /// end of `n` cycles (dashes first, then drifting), if any.
+    /// end of `n` cycles (dashes first, then drifting), if any. The displacement grows
+    /// with `j` (every dash adds a forward step that the drift keeps), so a binary
+    /// search finds the first `j` that gets far enough.
     fn dashes_for(&self, along: f64, slack: f64, n: u32, decay_sum: &[f64; 66]) -> Option<u32> {
         let n = (n as usize).min(self.len - 1);
-        // The displacement grows with j: the first j that gets far enough.
-        let j = (0..=n).find(|&j| self.at(j, (n - j) as u32, decay_sum) >= along - slack)?;
-        (self.at(j, (n - j) as u32, decay_sum) <= along + slack).then_some(j as u32)
+        let far_enough = |j: usize| self.at(j, (n - j) as u32, decay_sum) >= along - slack;
+        if !far_enough(n) {
+            return None;
+        }
+        let (mut lo, mut hi) = (0usize, n);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if far_enough(mid) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        (self.at(lo, (n - lo) as u32, decay_sum) <= along + slack).then_some(lo as u32)
     }
 }
 
@@ -215,6 +228,11 @@ impl<'a> Model<'a> {
                 face: m.body.unwrap_or_else(|| dir_deg(rel)),
             });
         }
+        // Out of reach even dashing straight at it all the way: no need to look closer.
+        let most = self.fwd.x[(t as usize).min(self.fwd.len - 1)];
+        if dist > most + self.reach {
+            return None;
+        }
         let tables = [(false, Some(&self.fwd)), (true, self.back.as_ref())];
         // Without turning.
         if let Some(b) = m.body {
@@ -290,7 +308,11 @@ pub fn intercept(
     ball_vel: Vec2,
     cfg: &InterceptConfig,
 ) -> Option<Interception> {
-    if !(ball_pos.x.is_finite() && ball_pos.y.is_finite() && ball_vel.x.is_finite() && ball_vel.y.is_finite()) {
+    if !(ball_pos.x.is_finite()
+        && ball_pos.y.is_finite()
+        && ball_vel.x.is_finite()
+        && ball_vel.y.is_finite())
+    {
         return None;
     }
     if (ball_pos - m.pos).norm() <= cfg.reach {

@@ -82,7 +82,11 @@ pub fn head_from_line(l: &LineObs, inside: bool) -> Option<f64> {
     if l.dir == 0.0 || !l.dir.is_finite() || l.dir.abs() > 90.0 {
         return None;
     }
-    let sight = if l.dir < 0.0 { l.dir + 90.0 } else { l.dir - 90.0 };
+    let sight = if l.dir < 0.0 {
+        l.dir + 90.0
+    } else {
+        l.dir - 90.0
+    };
     Some(norm_deg(line_normal(l.line, inside) - sight))
 }
 
@@ -94,7 +98,11 @@ fn side_consistent(line: Line, inside: bool, pos: Vec2, margin: f64) -> bool {
         Line::Top => -PITCH_HALF_WIDTH - pos.y,
         Line::Bottom => pos.y - PITCH_HALF_WIDTH,
     };
-    if inside { beyond <= margin } else { beyond >= -margin }
+    if inside {
+        beyond <= margin
+    } else {
+        beyond >= -margin
+    }
 }
 
 /// The rigid fit of the flags' relative positions to their known positions: the head
@@ -249,7 +257,10 @@ pub fn localize(
     // check: a prior that is wrong, e.g. after the referee moved the player, must not
     // drag the fit).
     let fit_prior = if ms.len() < 2 { prior } else { None };
-    let line = sensor.lines.iter().find(|l| head_from_line(l, true).is_some());
+    let line = sensor
+        .lines
+        .iter()
+        .find(|l| head_from_line(l, true).is_some());
     let mut best: Option<PoseEstimate> = None;
     let mut consider = |e: Option<PoseEstimate>| {
         if let Some(e) = e
@@ -317,7 +328,11 @@ mod tests {
         // The line the sight crosses: here the right line if looking that way.
         let sight = norm_deg(0.0 - head);
         if sight.abs() < 90.0 {
-            let dir = if sight > 0.0 { sight - 90.0 } else { sight + 90.0 };
+            let dir = if sight > 0.0 {
+                sight - 90.0
+            } else {
+                sight + 90.0
+            };
             s.lines.push(LineObs {
                 line: Line::Right,
                 dist: 10.0,

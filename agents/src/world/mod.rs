@@ -365,7 +365,11 @@ impl WorldState {
         p * self.our_sign()
     }
     pub fn to_ours_angle(&self, a: f64) -> f64 {
-        if self.our_sign() > 0.0 { norm_deg(a) } else { norm_deg(a + 180.0) }
+        if self.our_sign() > 0.0 {
+            norm_deg(a)
+        } else {
+            norm_deg(a + 180.0)
+        }
     }
     pub fn from_ours_angle(&self, a: f64) -> f64 {
         self.to_ours_angle(a)
@@ -458,7 +462,10 @@ impl WorldState {
         .unwrap_or(0);
         Mover {
             pos: p.pos.value,
-            vel: p.vel.filter(|v| v.age <= 2).map_or(Vec2::zeros(), |v| v.value),
+            vel: p
+                .vel
+                .filter(|v| v.age <= 2)
+                .map_or(Vec2::zeros(), |v| v.value),
             body: p.body.filter(|b| b.age <= 2).map(|b| b.value),
             ptype: self.params.player_type(type_id),
             effort: self.params.player_type(type_id).effort_max,
@@ -472,9 +479,7 @@ impl WorldState {
         let sp = &self.params.server;
         let mut cfg = InterceptConfig::kickable(sp, &self.me.ptype, margin);
         if self.me.goalie && self.game.is_play_on() {
-            cfg.reach = cfg
-                .reach
-                .max(self.params.server.catchable_area_l - margin);
+            cfg.reach = cfg.reach.max(self.params.server.catchable_area_l - margin);
         }
         cfg
     }

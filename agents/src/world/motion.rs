@@ -8,8 +8,8 @@
 
 use bridge::params::{PlayerTypeTraits, ServerParams};
 
-use super::geom::{Vec2, dir_deg, norm_deg, polar};
 use super::geom::ClampF;
+use super::geom::{Vec2, dir_deg, norm_deg, polar};
 
 /// What one `(dash power dir)` does (rcssserver 19 `Player::dash` + `Leg::dash` +
 /// `Player::applyDashEffect`).
@@ -40,7 +40,11 @@ pub fn dash_dir_rate(sp: &ServerParams, dir: f64) -> f64 {
 pub fn dash_dir_used(sp: &ServerParams, dir: f64) -> f64 {
     let lo = sp.min_dash_angle.min(sp.max_dash_angle);
     let hi = sp.max_dash_angle.max(sp.min_dash_angle);
-    let d = if dir.is_finite() { dir.clampf(lo, hi) } else { 0.0 };
+    let d = if dir.is_finite() {
+        dir.clampf(lo, hi)
+    } else {
+        0.0
+    };
     if sp.dash_angle_step >= 1e-10 {
         sp.dash_angle_step * (d / sp.dash_angle_step).round_ties_even()
     } else {
@@ -68,7 +72,11 @@ pub fn dash_effect(
 ) -> DashEffect {
     let lo = sp.min_dash_power.min(sp.max_dash_power);
     let hi = sp.max_dash_power.max(sp.min_dash_power);
-    let power = if power.is_finite() { power.clampf(lo, hi) } else { 0.0 };
+    let power = if power.is_finite() {
+        power.clampf(lo, hi)
+    } else {
+        0.0
+    };
     let used_dir = dash_dir_used(sp, dir);
     let back = power < 0.0;
     let need = if back { -2.0 * power } else { power };
@@ -89,7 +97,10 @@ pub fn dash_effect(
     let adir = if back { used_dir + 180.0 } else { used_dir };
     let leg = |c: f64| {
         let actual = if back { -c } else { c * 2.0 };
-        polar((effort * actual * rate * t.dash_power_rate).abs(), body + adir)
+        polar(
+            (effort * actual * rate * t.dash_power_rate).abs(),
+            body + adir,
+        )
     };
     let la = leg(lc);
     let ra = leg(rc);
@@ -236,8 +247,8 @@ pub fn kick_rate(sp: &ServerParams, t: &PlayerTypeTraits, ball_rel: Vec2, body: 
     }
     let dir_diff = norm_deg(dir_deg(ball_rel) - body).abs();
     let dist_diff = (d - t.player_size - sp.ball_size).max(0.0);
-    let r = t.kick_power_rate
-        * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_diff / t.kickable_margin);
+    let r =
+        t.kick_power_rate * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * dist_diff / t.kickable_margin);
     r.max(0.0)
 }
 

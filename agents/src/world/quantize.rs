@@ -105,9 +105,15 @@ mod tests {
             while d < 130.0 {
                 let o = quantize_dist(d, qstep);
                 let (lo, hi) = dist_interval(o, qstep);
-                assert!(lo <= d + 1e-9 && d <= hi + 1e-9, "d {d} o {o} q {qstep}: [{lo}, {hi}]");
+                assert!(
+                    lo <= d + 1e-9 && d <= hi + 1e-9,
+                    "d {d} o {o} q {qstep}: [{lo}, {hi}]"
+                );
                 // Not absurdly wide: within 0.1 + 2 log steps.
-                assert!(hi - lo <= 0.1 + 2.0 * qstep * hi + 1e-9, "d {d} [{lo},{hi}]");
+                assert!(
+                    hi - lo <= 0.1 + 2.0 * qstep * hi + 1e-9,
+                    "d {d} [{lo},{hi}]"
+                );
                 d *= 1.0037;
             }
         }

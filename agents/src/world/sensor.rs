@@ -170,7 +170,9 @@ impl VisualSensor {
                         dist,
                         dir: o.dir,
                         change,
-                        body_head: o.body_head.filter(|(a, b)| a.abs() <= 360.0 && b.abs() <= 360.0),
+                        body_head: o
+                            .body_head
+                            .filter(|(a, b)| a.abs() <= 360.0 && b.abs() <= 360.0),
                         point_dir: o.point_dir.filter(|p| p.abs() <= 360.0),
                         flags: o.flags,
                         close: false,

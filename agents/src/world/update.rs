@@ -7,8 +7,8 @@ use bridge::see::See;
 use bridge::server_msg::Heard;
 use bridge::types::{PlayMode, Side, ViewWidth};
 
-use super::geom::{Vec2, dir_deg, finite, norm_deg, polar, v2};
 use super::geom::ClampF;
+use super::geom::{Vec2, dir_deg, finite, norm_deg, polar, v2};
 use super::intercept::{self, InterceptConfig};
 use super::localize::{DIR_SIGMA, Prior, localize};
 use super::motion;
@@ -323,7 +323,11 @@ impl WorldState {
                 .clampf(sp.minneckang, sp.maxneckang),
             _ => self.me.neck,
         };
-        let reported = if sb.head_angle.abs() <= 180.0 { sb.head_angle } else { commanded };
+        let reported = if sb.head_angle.abs() <= 180.0 {
+            sb.head_angle
+        } else {
+            commanded
+        };
         self.me.neck = if (commanded - reported).abs() <= 0.5 + 1e-6 {
             commanded
         } else {
@@ -333,8 +337,16 @@ impl WorldState {
         // Velocity: the speed and its direction relative to the head.
         // rcssserver's speeds are below player_speed_max; anything else is noise.
         let speed = (
-            if (0.0..=10.0).contains(&sb.speed.0) { sb.speed.0 } else { 0.0 },
-            if sb.speed.1.abs() <= 360.0 { sb.speed.1 } else { 0.0 },
+            if (0.0..=10.0).contains(&sb.speed.0) {
+                sb.speed.0
+            } else {
+                0.0
+            },
+            if sb.speed.1.abs() <= 360.0 {
+                sb.speed.1
+            } else {
+                0.0
+            },
         );
         self.sensed_speed = speed;
         let prev_vel = self.me.vel;
@@ -359,9 +371,11 @@ impl WorldState {
                 if finite(step) {
                     self.me.pos += step;
                 }
-                self.me.pos_error =
-                    (self.me.pos_error + 0.02 + 0.07 * step.norm() + if collided { 0.3 } else { 0.0 })
-                        .min(100.0);
+                self.me.pos_error = (self.me.pos_error
+                    + 0.02
+                    + 0.07 * step.norm()
+                    + if collided { 0.3 } else { 0.0 })
+                .min(100.0);
             }
         }
 
@@ -391,7 +405,11 @@ impl WorldState {
                 b.vel = Some(Seen { value: v, age: 0 });
             }
             b.pos_error = (b.pos_error
-                + if vel_known { 0.02 + sp.ball_rand * v.norm() } else { 0.6 })
+                + if vel_known {
+                    0.02 + sp.ball_rand * v.norm()
+                } else {
+                    0.6
+                })
             .min(100.0);
             b.vel_error = (b.vel_error + 0.01).min(3.0);
             b.rel = None;
@@ -451,7 +469,12 @@ impl WorldState {
             inc(&mut i.age);
         }
         self.players.retain(|p| {
-            p.pos.age <= if p.unum.is_some() { MAX_AGE_NAMED } else { MAX_AGE_UNNAMED }
+            p.pos.age
+                <= if p.unum.is_some() {
+                    MAX_AGE_NAMED
+                } else {
+                    MAX_AGE_UNNAMED
+                }
         });
     }
 
@@ -489,7 +512,8 @@ impl WorldState {
             Some(p)
                 if p.pos_sigma < 5.0
                     && (e.pos - p.pos).norm() <= 3.0 * (e.pos_sigma + p.pos_sigma) + 0.5
-                    && norm_deg(e.head - p.head).abs() <= 3.0 * (e.head_sigma + p.head_sigma) + 1.0 =>
+                    && norm_deg(e.head - p.head).abs()
+                        <= 3.0 * (e.head_sigma + p.head_sigma) + 1.0 =>
             {
                 let (a, b) = (p.pos_sigma.powi(2), e.pos_sigma.powi(2));
                 let k = a / (a + b).max(1e-12);
@@ -527,7 +551,9 @@ impl WorldState {
             return;
         }
         let s_self = self.me.pos_error;
-        let hrad = (DIR_SIGMA.powi(2) + self.me.body_error.powi(2)).sqrt().to_radians();
+        let hrad = (DIR_SIGMA.powi(2) + self.me.body_error.powi(2))
+            .sqrt()
+            .to_radians();
         let sr = (sd * sd + s_self * s_self).sqrt();
         let st = ((d * hrad).powi(2) + s_self * s_self).sqrt();
         let vmax = sp.ball_speed_max * 1.5;
@@ -663,7 +689,8 @@ impl WorldState {
             p.seen_in_last
                 || p.unum.is_some()
                 || !named.iter().any(|(t, q)| {
-                    (p.team.is_none() || p.team == *t) && (p.pos.value - q).norm() < 1.5 + p.pos_error
+                    (p.team.is_none() || p.team == *t)
+                        && (p.pos.value - q).norm() < 1.5 + p.pos_error
                 })
         });
         // Ghosts: should be in view, and were not seen.
@@ -697,8 +724,11 @@ impl WorldState {
         if !finite(pos) {
             return;
         }
-        let err = (sd * sd + (d * DIR_SIGMA.to_radians()).powi(2) + self.me.pos_error.powi(2)).sqrt();
-        let gate_of = |p: &PlayerState| 2.0 + 1.2 * f64::from(p.pos.age.min(12)) + p.pos_error.min(10.0) + err * 2.0;
+        let err =
+            (sd * sd + (d * DIR_SIGMA.to_radians()).powi(2) + self.me.pos_error.powi(2)).sqrt();
+        let gate_of = |p: &PlayerState| {
+            2.0 + 1.2 * f64::from(p.pos.age.min(12)) + p.pos_error.min(10.0) + err * 2.0
+        };
         let mut idx = None;
         if let (Some(team), Some(unum)) = (o.team, o.unum) {
             idx = self
@@ -827,7 +857,13 @@ impl WorldState {
     }
 
     /// A teammate's intention (`cycle`: the server time it was decided).
-    pub fn hear_teammate_intent(&mut self, unum: u8, intent: bus::say::Intent, target: Vec2, cycle: u32) {
+    pub fn hear_teammate_intent(
+        &mut self,
+        unum: u8,
+        intent: bus::say::Intent,
+        target: Vec2,
+        cycle: u32,
+    ) {
         if let Some(slot) = self.intents.get_mut(usize::from(unum))
             && (1..=11).contains(&unum)
             && finite(target)
@@ -933,7 +969,8 @@ impl WorldState {
         let dir = alpha.clampf(sp.min_catch_angle, sp.max_catch_angle);
         let off = norm_deg(alpha - dir).to_radians();
         let (x, y) = (dist * off.cos(), dist * off.sin());
-        (x >= 0.0 && x <= sp.catchable_area_l && y.abs() <= sp.catchable_area_w * 0.5).then_some(dir)
+        (x >= 0.0 && x <= sp.catchable_area_l && y.abs() <= sp.catchable_area_w * 0.5)
+            .then_some(dir)
     }
 
     /// A teammate (not me) seems to have kicked the ball last: catching it would be a
@@ -1042,7 +1079,15 @@ impl WorldState {
                 }
             }
             Some(BodyCommand::Dash { power, dir }) => {
-                let e = motion::dash_effect(sp, t, self.me.effort, self.me.stamina, power, dir, self.me.body);
+                let e = motion::dash_effect(
+                    sp,
+                    t,
+                    self.me.effort,
+                    self.me.stamina,
+                    power,
+                    dir,
+                    self.me.body,
+                );
                 rec.dash_accel = Some((e.accel, e.rotation));
             }
             _ => {}
