@@ -5,17 +5,22 @@
 use std::collections::HashMap;
 
 use agents::world::geom::{Vec2, polar, v2};
-use agents::world::{BallSource, BallState, BodyCommand, Commands, ModeKind, Team, Who, WorldConfig, WorldState};
+use agents::world::{
+    BallSource, BallState, BodyCommand, Commands, ModeKind, Team, Who, WorldConfig, WorldState,
+};
+use bridge::ServerMessage;
 use bridge::body::SenseBody;
 use bridge::field::Landmark;
 use bridge::see::{ActionFlags, GlobalObject, ObjectName, See, SeenObject};
 use bridge::server_msg::Heard;
 use bridge::transcript::{Direction, parse};
 use bridge::types::{PlayMode, RefereeMsg, Side};
-use bridge::ServerMessage;
 use proptest::prelude::*;
 
-const FIX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures/rcssserver/");
+const FIX: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shared/fixtures/rcssserver/"
+);
 
 fn server_messages(file: &str, port: u16) -> Vec<ServerMessage> {
     let text = std::fs::read(format!("{FIX}{file}")).expect("fixture");
@@ -27,9 +32,12 @@ fn server_messages(file: &str, port: u16) -> Vec<ServerMessage> {
         .collect()
 }
 
-/// (team, unum) -> position, per time, when every see_global of that time agrees.
-fn players_truth(file: &str) -> HashMap<u32, HashMap<(String, u8), Vec2>> {
-    let mut all: HashMap<u32, Vec<HashMap<(String, u8), Vec2>>> = HashMap::new();
+/// (team, unum) -> position.
+type Positions = HashMap<(String, u8), Vec2>;
+
+/// The players' positions per time, when every see_global of that time agrees.
+fn players_truth(file: &str) -> HashMap<u32, Positions> {
+    let mut all: HashMap<u32, Vec<Positions>> = HashMap::new();
     for m in server_messages(file, 6001) {
         if let ServerMessage::SeeGlobal(g) = m {
             let mut h = HashMap::new();
@@ -49,7 +57,10 @@ fn players_truth(file: &str) -> HashMap<u32, HashMap<(String, u8), Vec2>> {
 
 #[test]
 fn other_players_are_tracked_with_team_and_number() {
-    for (file, team, other) in [("teams.alpha2.txt", "Alpha", "Beta"), ("teams.beta2.txt", "Beta", "Alpha")] {
+    for (file, team, other) in [
+        ("teams.alpha2.txt", "Alpha", "Beta"),
+        ("teams.beta2.txt", "Beta", "Alpha"),
+    ] {
         let truth = players_truth("teams.trainer.txt");
         let mut w = WorldState::new(WorldConfig {
             team_name: team.into(),
@@ -59,24 +70,40 @@ fn other_players_are_tracked_with_team_and_number() {
         let mut saw_both = false;
         for m in server_messages(file, 6000) {
             w.handle_message(&m);
-            let ServerMessage::See(see) = &m else { continue };
-            let Some(t) = truth.get(&see.time) else { continue };
+            let ServerMessage::See(see) = &m else {
+                continue;
+            };
+            let Some(t) = truth.get(&see.time) else {
+                continue;
+            };
             w.update_before_decision();
             // No more tracks than players on the field besides me, plus a couple of
             // unresolved far ones.
-            assert!(w.players().count() <= 5 + 2, "{} tracks", w.players().count());
+            assert!(
+                w.players().count() <= 5 + 2,
+                "{} tracks",
+                w.players().count()
+            );
             for p in w.players().filter(|p| p.pos.age == 0) {
-                let (Some(tm), Some(u)) = (p.team, p.unum) else { continue };
+                let (Some(tm), Some(u)) = (p.team, p.unum) else {
+                    continue;
+                };
                 let name = if tm == Team::Ours { team } else { other };
-                let truth_pos = t.get(&(name.to_string(), u)).copied().expect("a real player");
+                let truth_pos = t
+                    .get(&(name.to_string(), u))
+                    .copied()
+                    .expect("a real player");
                 let d = (truth_pos - w.me().pos).norm();
                 let err = (p.pos.value - truth_pos).norm();
                 worst_rel = worst_rel.max(err / d.max(1.0));
                 checked += 1;
             }
-            saw_both |= w.teammates().any(|p| p.unum.is_some()) && w.opponents().any(|p| p.unum.is_some());
+            saw_both |=
+                w.teammates().any(|p| p.unum.is_some()) && w.opponents().any(|p| p.unum.is_some());
         }
-        println!("{file}: {checked} named player observations, worst error / distance {worst_rel:.3}");
+        println!(
+            "{file}: {checked} named player observations, worst error / distance {worst_rel:.3}"
+        );
         assert!(checked >= 50, "{file}: {checked}");
         assert!(saw_both);
         // Quantization of a player's distance: 0.1 in log space (+-5 %), plus direction.
@@ -94,7 +121,11 @@ fn game_state_follows_the_referee() {
     let mut modes = Vec::new();
     for m in server_messages("p19_single.player.txt", 6000) {
         w.handle_message(&m);
-        if let ServerMessage::Hear { heard: Heard::Referee(RefereeMsg::Goal { .. }), .. } = m {
+        if let ServerMessage::Hear {
+            heard: Heard::Referee(RefereeMsg::Goal { .. }),
+            ..
+        } = m
+        {
             assert_eq!(w.game().our_score, 1);
             assert_eq!(w.game().mode().kind, ModeKind::AfterGoal);
             assert_eq!(w.game().mode().who, Some(Who::Us));
@@ -140,13 +171,21 @@ fn the_effector_predicts_my_kick() {
     w.set_ball(Some(BallState::new(v2(0.5, 0.0), Vec2::zeros())));
     w.update_before_decision();
     let mut c = Commands::new();
-    c.set_body(BodyCommand::Kick { power: 100.0, dir: 0.0 }).unwrap();
+    c.set_body(BodyCommand::Kick {
+        power: 100.0,
+        dir: 0.0,
+    })
+    .unwrap();
     w.commands_sent(&c);
     // Counted by the server: the ball moved by the kick's acceleration.
     w.handle_sense_body(&sense_body(2, 1, (0.0, 0.0)));
     let b = w.ball().expect("ball");
     let rate = 0.027 * (1.0 - 0.25 * (0.5 - 0.385) / 0.7);
-    assert!((b.pos.value - v2(0.5 + 100.0 * rate, 0.0)).norm() < 1e-9, "{:?}", b.pos.value);
+    assert!(
+        (b.pos.value - v2(0.5 + 100.0 * rate, 0.0)).norm() < 1e-9,
+        "{:?}",
+        b.pos.value
+    );
     assert!((b.vel_or_zero() - v2(100.0 * rate * 0.94, 0.0)).norm() < 1e-9);
     assert_eq!(b.source, BallSource::Predicted);
     assert_eq!(b.last_touch, Some(Team::Ours));
@@ -184,7 +223,11 @@ fn dead_reckoning_uses_the_turn_the_server_counted() {
     sb.speed = (0.12, 0.0);
     w.handle_sense_body(&sb);
     let expect = 10.0 + 50.0 / (1.0 + 5.0 * speed_at_command);
-    assert!((w.me().body - expect).abs() < 1e-9, "{} vs {expect}", w.me().body);
+    assert!(
+        (w.me().body - expect).abs() < 1e-9,
+        "{} vs {expect}",
+        w.me().body
+    );
     assert_eq!(w.me().neck, -20.0);
     // The velocity's direction is relative to the head.
     let head = expect - 20.0;
@@ -216,7 +259,11 @@ fn teammates_ball_only_when_fresher() {
     let b = w.ball().unwrap();
     assert_eq!(b.source, BallSource::Heard);
     // Predicted over the 2 cycles: 10 + 1 + 0.94.
-    assert!((b.pos.value - v2(11.94, 0.0)).norm() < 1e-9, "{:?}", b.pos.value);
+    assert!(
+        (b.pos.value - v2(11.94, 0.0)).norm() < 1e-9,
+        "{:?}",
+        b.pos.value
+    );
     assert_eq!(b.pos.age, 2);
     w.hear_teammate_ball(v2(f64::NAN, 0.0), v2(1.0, 0.0), 110, 1.0);
     assert!(w.ball().unwrap().pos.value.x.is_finite());
@@ -230,7 +277,11 @@ fn offside_line_is_the_second_last_opponent() {
     });
     w.handle_init(Side::Right, 9, PlayMode::PlayOn);
     for (u, x) in [(1, -50.0), (2, -30.0), (3, -35.0), (4, -10.0)] {
-        w.players_mut().push(agents::world::PlayerState::new(Some(Team::Theirs), Some(u), v2(x, 0.0)));
+        w.players_mut().push(agents::world::PlayerState::new(
+            Some(Team::Theirs),
+            Some(u),
+            v2(x, 0.0),
+        ));
     }
     w.set_ball(Some(BallState::new(v2(0.0, 0.0), Vec2::zeros())));
     w.update_before_decision();
@@ -250,11 +301,13 @@ fn name_strategy() -> impl Strategy<Value = ObjectName> {
         Just(ObjectName::Ball),
         Just(ObjectName::CloseBall),
         Just(ObjectName::ClosePlayer),
-        (any::<bool>(), proptest::option::of(0u8..14), any::<bool>()).prop_map(|(ours, unum, goalie)| ObjectName::Player {
-            team: Some(if ours { "Alpha".into() } else { "Beta".into() }),
-            unum,
-            goalie,
-        }),
+        (any::<bool>(), proptest::option::of(0u8..14), any::<bool>()).prop_map(
+            |(ours, unum, goalie)| ObjectName::Player {
+                team: Some(if ours { "Alpha".into() } else { "Beta".into() }),
+                unum,
+                goalie,
+            }
+        ),
     ]
 }
 
@@ -270,7 +323,13 @@ fn weird() -> impl Strategy<Value = f64> {
 }
 
 fn object() -> impl Strategy<Value = SeenObject> {
-    (name_strategy(), proptest::option::of(weird()), weird(), proptest::option::of((weird(), weird())), proptest::option::of((weird(), weird())))
+    (
+        name_strategy(),
+        proptest::option::of(weird()),
+        weird(),
+        proptest::option::of((weird(), weird())),
+        proptest::option::of((weird(), weird())),
+    )
         .prop_map(|(name, dist, dir, change, body_head)| SeenObject {
             name,
             dist,

@@ -149,7 +149,8 @@ pub struct WorldState {
     intercepts: InterceptTable,
     offside_x: f64,
     tick: u64,
-    /// synch_see (every v18+ player has it): the view cones of 60/120/180 degrees.
+    /// synch_see (every v18+ player gets it at connection, `(ok synch_see)`): the view
+    /// cones of 60/120/180 degrees instead of 45/90/180.
     synch_see: bool,
     think_seen: bool,
     think_since_body: bool,
@@ -207,7 +208,7 @@ impl WorldState {
             collision: Default::default(),
         };
         let field = Field::new(&params.server);
-        WorldState {
+        let mut w = WorldState {
             params,
             field,
             game: GameState::new(config.team_name),
@@ -218,7 +219,7 @@ impl WorldState {
             intercepts: InterceptTable::default(),
             offside_x: 0.0,
             tick: 0,
-            synch_see: true,
+            synch_see: false,
             think_seen: false,
             think_since_body: false,
             last_counters: None,
@@ -233,11 +234,15 @@ impl WorldState {
             see_ticks: [None; 2],
             last_ball_obs: None,
             focus_rel: None,
-        }
+        };
+        w.refresh_view();
+        w
     }
 
-    /// Whether the server sends sees synchronously (`synch_see`; v18+ players have it
-    /// from the start). It sets the view cone and see interval the world assumes.
+    /// Whether the server sends sees synchronously (`synch_see`; set by the
+    /// `(ok synch_see)` reply, which v18+ players get at connection). It sets the view
+    /// cone and see interval the world assumes; without it the narrower cones are
+    /// assumed, which only makes the ghost check and the neck control more careful.
     pub fn set_synch_see(&mut self, on: bool) {
         self.synch_see = on;
         self.refresh_view();

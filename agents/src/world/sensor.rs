@@ -120,7 +120,7 @@ impl VisualSensor {
             let Some(dist) = o.dist else { continue };
             // Values no server sends (the field is 125 m across its diagonal with the
             // flags; directions are within +-180) are dropped rather than believed.
-            if !(0.0..=MAX_DIST).contains(&dist) || !(o.dir.abs() <= 360.0) {
+            if !(0.0..=MAX_DIST).contains(&dist) || !(-360.0..=360.0).contains(&o.dir) {
                 continue;
             }
             let sane = |(a, b): &(f64, f64)| a.abs() <= MAX_CHANGE && b.abs() <= MAX_CHANGE;

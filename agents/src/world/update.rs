@@ -104,6 +104,8 @@ impl WorldState {
                 self.handle_change_player_type(*unum, *type_id)
             }
             ServerMessage::Think => self.handle_think(),
+            // v18+ players get synch_see at connection; older ones after asking.
+            ServerMessage::Ok(bridge::server_msg::OkReply::SynchSee) => self.set_synch_see(true),
             ServerMessage::Score { ours, theirs, .. } => {
                 self.game.our_score = *ours;
                 self.game.their_score = *theirs;
@@ -506,6 +508,7 @@ impl WorldState {
             head_sigma: self.me.body_error,
         });
         let Some(e) = localize(sensor, self.params.server.quantize_step_l, prior.as_ref()) else {
+            tracing::trace!(flags = sensor.flags.len(), "see without a pose");
             return;
         };
         let (pos, err, head, herr) = match prior {
@@ -525,7 +528,19 @@ impl WorldState {
                 let herr = (ha * hb / (ha + hb).max(1e-12)).sqrt();
                 (pos, err, head, herr)
             }
-            _ => (e.pos, e.pos_sigma, e.head, e.head_sigma),
+            _ => {
+                if let Some(p) = prior
+                    && p.pos_sigma < 5.0
+                {
+                    // Moved by the referee or the trainer, or a collision.
+                    tracing::debug!(
+                        jump = (e.pos - p.pos).norm(),
+                        turn = norm_deg(e.head - p.head),
+                        "the see contradicts dead reckoning: taken alone"
+                    );
+                }
+                (e.pos, e.pos_sigma, e.head, e.head_sigma)
+            }
         };
         self.me.pos = pos;
         self.me.pos_error = err.max(0.01);
@@ -653,6 +668,7 @@ impl WorldState {
         let in_cone = off + margin < self.me.view_half_angle && dist + unc < max_dist;
         let close = dist + unc < self.params.server.visible_distance;
         if in_cone || close {
+            tracing::debug!(dist, off, "ball not where it should be seen: lost");
             self.ball_lost_at = Some(b.pos.value);
             self.ball = None;
         }
