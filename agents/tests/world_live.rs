@@ -197,12 +197,13 @@ fn live_game_beliefs_match_the_truth() {
             }
             replies.push((from, to, b"(done)".to_vec()));
         }
-        if !started && cycle == 30 {
-            if let Some(tp) = trainer_port {
-                replies.push((tp, trainer, b"(eye on)".to_vec()));
-                replies.push((tp, trainer, b"(start)".to_vec()));
-                started = true;
-            }
+        if !started
+            && cycle == 30
+            && let Some(tp) = trainer_port
+        {
+            replies.push((tp, trainer, b"(eye on)".to_vec()));
+            replies.push((tp, trainer, b"(start)".to_vec()));
+            started = true;
         }
         for (port, addr, data) in replies {
             s.handle(port, addr, &data);
