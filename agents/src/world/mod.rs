@@ -483,7 +483,11 @@ impl WorldState {
     pub fn self_intercept_config(&self, margin: f64) -> InterceptConfig {
         let sp = &self.params.server;
         let mut cfg = InterceptConfig::kickable(sp, &self.me.ptype, margin);
-        if self.me.goalie && self.game.is_play_on() {
+        let in_area = self
+            .ball
+            .as_ref()
+            .is_some_and(|b| self.in_our_penalty_area(b.pos.value));
+        if self.me.goalie && self.game.is_play_on() && in_area {
             cfg.reach = cfg.reach.max(self.params.server.catchable_area_l - margin);
         }
         cfg
