@@ -165,14 +165,14 @@ impl CoachCore {
             return out;
         };
         match self.sync.handle_play_mode(*to, *cycle) {
-            Some(Transition::Begins(p)) | Some(Transition::Changes(p)) => {
+            Some(t @ (Transition::Begins(p) | Transition::Changes(p))) => {
                 out.push(Action::Announce(SyncAnnouncement {
                     begins: true,
                     play_mode: p.kind,
                     cycle: p.cycle,
                 }));
                 self.last_sync = Some(p);
-                self.at_sync_point(game, p, &mut out);
+                self.at_sync_point(game, p, matches!(t, Transition::Begins(_)), &mut out);
             }
             Some(Transition::Ends { mode, cycle }) => {
                 out.push(Action::Announce(SyncAnnouncement {
@@ -186,10 +186,18 @@ impl CoachCore {
         out
     }
 
-    fn at_sync_point(&mut self, game: &GameState, p: SyncPoint, out: &mut Vec<Action>) {
+    /// `opens`: the sync point begins here (else it goes on in another mode).
+    fn at_sync_point(
+        &mut self,
+        game: &GameState,
+        p: SyncPoint,
+        opens: bool,
+        out: &mut Vec<Action>,
+    ) {
         if p.kind == bus::PlayMode::TimeOver {
             return;
         }
+        let mut promoted = false;
         if let Some(pend) = &self.pending {
             let due = pend.timing == PushTiming::NextSyncPoint
                 || game.halves_over() > pend.halves_at_push;
@@ -210,6 +218,7 @@ impl CoachCore {
                 self.origin = pend.origin;
                 self.authority = Authority::InCharge;
                 self.last_rule = None;
+                promoted = true;
             }
         }
         self.resolve_authority();
@@ -217,8 +226,12 @@ impl CoachCore {
             tracing::info!(authority = ?self.authority, cycle = p.cycle, "not in charge: publishing nothing at this sync point");
             return;
         }
-        out.push(Action::ServeAgreement(self.current.clone()));
-        self.publications += 1;
+        // Once per sync point (its modes follow each other within a few cycles, and a
+        // sync point is full communication), and again when a push was promoted here.
+        if opens || promoted {
+            out.push(Action::ServeAgreement(self.current.clone()));
+            self.publications += 1;
+        }
         let version = self.current.version().to_owned();
         let wanted = match (game.cycles_remaining(), game.goal_difference()) {
             (Some(left), Some(gd)) => Some(self.current.evaluate_switch_rule(left, gd).to_owned()),
@@ -513,8 +526,10 @@ mod tests {
     /// A game state and a core for a 200-cycle game (half_time = 10 s).
     fn setup(resumed: bool) -> (GameState, CoachCore) {
         let mut game = GameState::new("Alpha");
-        let mut sp = bridge::ServerParams::default();
-        sp.half_time = 10;
+        let sp = bridge::ServerParams {
+            half_time: 10,
+            ..Default::default()
+        };
         game.handle(&ServerMessage::ServerParam(Box::new(sp)));
         game.handle(&decode("(init l ok)"));
         let core = CoachCore::new("Alpha", Agreement::default_shipped(), "default", resumed);
@@ -618,9 +633,9 @@ mod tests {
             switches(&a),
             vec![("5-3-2".to_owned(), 100, "attacking-v1".to_owned())]
         );
-        // It is published again at each mode of the sync point, the switch only once.
+        // Once per sync point: not again in its next mode, nor the switch.
         let a = feed(&mut g, &mut c, "(hear 100 referee before_kick_off)");
-        assert_eq!(served(&a), vec!["attacking-v1"]);
+        assert!(served(&a).is_empty());
         assert!(switches(&a).is_empty());
         assert!(c.pending().is_none());
     }
@@ -658,6 +673,7 @@ mod tests {
         assert!(c.pending().is_none());
         let out = c.handle_push(&g, "version = ", "garbage.toml", PushTiming::NextSyncPoint);
         assert!(matches!(out, ControlOutcome::Refused(w) if w.contains("garbage.toml:1:")));
+        feed(&mut g, &mut c, "(hear 3 referee play_on)");
         let a = feed(&mut g, &mut c, "(hear 40 referee goal_r_1)");
         assert_eq!(served(&a), vec!["default-v1"]);
     }

@@ -442,8 +442,10 @@ mod tests {
     #[test]
     fn cycles_remaining_uses_server_params() {
         let mut g = GameState::new("Alpha");
-        let mut sp = bridge::ServerParams::default();
-        sp.half_time = 10;
+        let sp = bridge::ServerParams {
+            half_time: 10,
+            ..Default::default()
+        };
         g.handle(&ServerMessage::ServerParam(Box::new(sp)));
         assert_eq!(g.params().map(|p| p.normal_time_cycles()), Some(200));
         g.handle(&decode("(see_global 150 ((b) 0 0 0 0))"));

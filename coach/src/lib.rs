@@ -24,7 +24,7 @@
 //! - [`runtime`]: the coach process (server connection, bus, loop).
 //! - [`match_support`]: starting coaches from the match command, the second-half push,
 //!   the adoption lines.
-//! - [`error`]: [`CoachError`].
+//! - [`error`]: the crate's error type, [`CoachError`].
 //!
 //! Invariants: the sans-io modules read no clock and do no I/O; an agreement is published
 //! only validated (pushes are validated by the client and again by the coach; an invalid

@@ -184,7 +184,7 @@ async fn connect(opts: CoachOptions) -> Connected {
             trainer_tried = false;
             refused_since = Some(Instant::now());
         }
-        tokio::time::sleep(Duration::from_millis(200)).await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
     }
 }
 
@@ -529,6 +529,8 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
                         }
                         View::Trainer => {
                             let mut r = c.send_trainer(&TrainerCommand::Eye(true)).await;
+                            // A trainer hears the referee only with its ear on.
+                            if r.is_ok() { r = c.send_trainer(&TrainerCommand::Ear(true)).await; }
                             if r.is_ok() { r = c.send_trainer(&TrainerCommand::TeamNames).await; }
                             if r.is_ok() { r = c.send_trainer(&TrainerCommand::Look).await; }
                             r

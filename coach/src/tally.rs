@@ -12,6 +12,14 @@
 //! K is how many players were seen on that agreement, N the cycle by which the last of
 //! them had adopted it (`none` when K is 0: an agreement the coach published that no
 //! player took).
+//!
+//! Telemetry travels with congestion control "drop" (it must never stall a player), so
+//! the report a player sends the cycle it adopts an agreement can be lost in the burst of
+//! a sync point. The adoption cycle is then read from the next report: a player resets
+//! its formation belief when it adopts an agreement (`formation_adopted_cycle` becomes
+//! the adoption cycle), so a first report on a new agreement whose formation was adopted
+//! after the player's previous report tells when it changed. The estimate is clamped
+//! between the previous report and this one, so it is never earlier than the evidence.
 
 use std::collections::BTreeMap;
 
@@ -73,9 +81,16 @@ impl AdoptionTally {
         if !(1..=TEAM_SIZE as u8).contains(&t.unum) {
             return;
         }
+        let adopted = match self.latest.get(&t.unum) {
+            Some(prev) if prev.agreement_hash != t.agreement_hash => {
+                let lo = prev.cycle.min(t.cycle);
+                t.formation_adopted_cycle.clamp(lo, t.cycle)
+            }
+            _ => t.cycle,
+        };
         let rec = self.entry(&t.agreement_version);
-        let first = rec.first.entry(t.unum).or_insert(t.cycle);
-        *first = (*first).min(t.cycle);
+        let first = rec.first.entry(t.unum).or_insert(adopted);
+        *first = (*first).min(adopted);
         let newer = self
             .latest
             .get(&t.unum)
@@ -192,7 +207,8 @@ mod tests {
             agreement_version: v.to_owned(),
             agreement_hash: format!("hash-{v}"),
             formation: "4-4-2".to_owned(),
-            formation_adopted_cycle: 0,
+            // As a player reports right after adopting: the formation dates from now.
+            formation_adopted_cycle: cycle,
             position: unum,
         }
     }
@@ -236,6 +252,29 @@ mod tests {
         tally.handle(&t(12, 1, "b"));
         assert_eq!(tally.adoption("b"), (1, Some(205)));
         assert_eq!(tally.player(3).map(|p| p.cycle), Some(210));
+    }
+
+    #[test]
+    fn a_lost_adoption_report_is_read_from_the_next_one() {
+        let mut tally = AdoptionTally::new("Alpha");
+        tally.handle(&t(4, 190, "a"));
+        // The report of cycle 200 was lost; the next one says the formation (reset at the
+        // adoption) dates from 200.
+        let mut late = t(4, 210, "b");
+        late.formation_adopted_cycle = 200;
+        tally.handle(&late);
+        assert_eq!(tally.adoption("b"), (1, Some(200)));
+        // A formation date before the previous report is no evidence: clamped to it.
+        tally.handle(&t(5, 190, "a"));
+        let mut odd = t(5, 210, "b");
+        odd.formation_adopted_cycle = 3;
+        tally.handle(&odd);
+        assert_eq!(tally.first_adoption("b"), Some(190));
+        // A player's first report ever counts at its own cycle.
+        let mut fresh = t(6, 300, "b");
+        fresh.formation_adopted_cycle = 0;
+        tally.handle(&fresh);
+        assert_eq!(tally.adoption("b"), (3, Some(300)));
     }
 
     #[test]

@@ -26,6 +26,9 @@ pub struct Args {
     command: AgreementCommand,
 }
 
+// Parsed once per run: the size difference between variants (the bus flags of `push`)
+// costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, clap::Subcommand)]
 enum AgreementCommand {
     /// Validate agreements and print a summary of each; fail if any is invalid.
@@ -81,9 +84,13 @@ fn push(args: PushArgs) -> Result<()> {
     let (label, loaded) = load(&args.file);
     if let Err(errors) = loaded {
         eprintln!("{errors}");
-        bail!("{label} is invalid ({} problem(s)); nothing sent", errors.len());
+        bail!(
+            "{label} is invalid ({} problem(s)); nothing sent",
+            errors.len()
+        );
     }
-    let (origin, text) = coach::match_support::read_agreement(&args.file).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (origin, text) =
+        coach::match_support::read_agreement(&args.file).map_err(|e| anyhow::anyhow!("{e}"))?;
     let cmd = coach::control::ControlCommand::Push {
         origin,
         text,

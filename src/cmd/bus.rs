@@ -491,28 +491,24 @@ fn summary(env: &Envelope) -> String {
         MessageKind::SyncPoint => decode_payload::<SyncAnnouncement>(p)
             .ok()
             .map(|s| format!("{s:?}")),
-        MessageKind::Formation => decode_payload::<config::FormationSwitch>(p)
-            .ok()
-            .map(|s| {
-                format!(
-                    "switch formation={} effective_cycle={} agreement={}",
-                    s.formation, s.effective_cycle, s.agreement_version
-                )
-            }),
-        MessageKind::Telemetry => decode_payload::<config::PlayerTelemetry>(p)
-            .ok()
-            .map(|t| {
-                format!(
-                    "telemetry unum={} cycle={} agreement={} hash={} formation={} since={} position={}",
-                    t.unum,
-                    t.cycle,
-                    t.agreement_version,
-                    t.agreement_hash.get(..12).unwrap_or(&t.agreement_hash),
-                    t.formation,
-                    t.formation_adopted_cycle,
-                    t.position
-                )
-            }),
+        MessageKind::Formation => decode_payload::<config::FormationSwitch>(p).ok().map(|s| {
+            format!(
+                "switch formation={} effective_cycle={} agreement={}",
+                s.formation, s.effective_cycle, s.agreement_version
+            )
+        }),
+        MessageKind::Telemetry => decode_payload::<config::PlayerTelemetry>(p).ok().map(|t| {
+            format!(
+                "telemetry unum={} cycle={} agreement={} hash={} formation={} since={} position={}",
+                t.unum,
+                t.cycle,
+                t.agreement_version,
+                t.agreement_hash.get(..12).unwrap_or(&t.agreement_hash),
+                t.formation,
+                t.formation_adopted_cycle,
+                t.position
+            )
+        }),
         _ => decode_payload::<TeamMessage>(p)
             .ok()
             .map(|m| format!("{m:?}")),

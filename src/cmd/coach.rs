@@ -25,8 +25,10 @@ use config::Agreement;
 pub struct Args {
     #[command(subcommand)]
     command: Option<Operator>,
+    // Boxed: the run flags (bus flags included) would make this the largest variant of
+    // the binary's command enum by far.
     #[command(flatten)]
-    run: RunArgs,
+    run: Box<RunArgs>,
 }
 
 // Parsed once per run: the size difference between variants costs nothing.
@@ -131,7 +133,7 @@ pub fn run(args: Args) -> Result<()> {
             print!("{answer}");
             Ok(())
         }
-        None => rt.block_on(coach_main(args.run)),
+        None => rt.block_on(coach_main(*args.run)),
     }
 }
 
