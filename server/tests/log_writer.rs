@@ -326,7 +326,7 @@ fn frames_reach_the_sink_every_cycle_and_monitor_lines_carry_pm_tm() {
     use std::sync::{Arc, Mutex};
     let got: Arc<Mutex<Vec<rcg::Frame>>> = Arc::default();
     let g = got.clone();
-    let mut r = Recorder::sink_only(Arc::new(move |f: &rcg::Frame| {
+    let mut r = Recorder::sink_only(server::log::FrameSink::new(move |f: &rcg::Frame| {
         g.lock().unwrap().push(f.clone())
     }));
     let (mut w, mut rng) = world(ServerParams::default());
