@@ -15,7 +15,10 @@ use bridge::params::{PlayerTypeTraits, ServerParams};
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
@@ -35,7 +38,16 @@ struct Case {
 /// Is the ball within `reach` at cycle `t` with `k` turns (towards `face`, or none),
 /// then `dashes` dashes (forwards or backwards), then drifting?
 #[allow(clippy::too_many_arguments)]
-fn reaches(sp: &ServerParams, t0: &PlayerTypeTraits, c: &Case, t: u32, k: u32, dashes: u32, back: bool, reach: f64) -> bool {
+fn reaches(
+    sp: &ServerParams,
+    t0: &PlayerTypeTraits,
+    c: &Case,
+    t: u32,
+    k: u32,
+    dashes: u32,
+    back: bool,
+    reach: f64,
+) -> bool {
     let (mut bp, mut bv) = (c.ball, c.ball_vel);
     for _ in 0..t {
         (bp, bv) = ball_step(sp, bp, bv, Vec2::zeros());
@@ -53,7 +65,15 @@ fn reaches(sp: &ServerParams, t0: &PlayerTypeTraits, c: &Case, t: u32, k: u32, d
             body = norm_deg(body + turn_angle(sp, t0, m, v.norm()));
             (p, v) = player_step(sp, t0, p, v, Vec2::zeros());
         } else if i < k + dashes {
-            let e = dash_effect(sp, t0, 1.0, 8000.0, 100.0, if back { 180.0 } else { 0.0 }, body);
+            let e = dash_effect(
+                sp,
+                t0,
+                1.0,
+                8000.0,
+                100.0,
+                if back { 180.0 } else { 0.0 },
+                body,
+            );
             (p, v) = player_step(sp, t0, p, v, e.accel);
         } else {
             (p, v) = player_step(sp, t0, p, v, Vec2::zeros());
@@ -62,7 +82,13 @@ fn reaches(sp: &ServerParams, t0: &PlayerTypeTraits, c: &Case, t: u32, k: u32, d
     (p - bp).norm() <= reach
 }
 
-fn brute_force(sp: &ServerParams, t0: &PlayerTypeTraits, c: &Case, reach: f64, max: u32) -> Option<u32> {
+fn brute_force(
+    sp: &ServerParams,
+    t0: &PlayerTypeTraits,
+    c: &Case,
+    reach: f64,
+    max: u32,
+) -> Option<u32> {
     if (c.ball - c.pos).norm() <= reach {
         return Some(0);
     }
@@ -122,7 +148,10 @@ fn analytic_interception_is_the_earliest_reachable() {
                     off_by_one += 1;
                 }
                 // The plan never claims a cycle the brute force cannot reach.
-                assert!(d >= 0 || reaches_at(&sp, &t0, &c, p.cycles, cfg.reach), "{d}: plan {p:?}");
+                assert!(
+                    d >= 0 || reaches_at(&sp, &t0, &c, p.cycles, cfg.reach),
+                    "{d}: plan {p:?}"
+                );
                 // The point is the ball's position at that cycle.
                 let (mut bp, mut bv) = (c.ball, c.ball_vel);
                 for _ in 0..p.cycles {
@@ -132,10 +161,15 @@ fn analytic_interception_is_the_earliest_reachable() {
             }
             (None, None) => {}
             (Some(p), None) => panic!("plan {p:?} but brute force finds nothing in 50"),
-            (None, Some(b)) => assert!(b >= 45, "brute force reaches at {b}, the plan found nothing"),
+            (None, Some(b)) => assert!(
+                b >= 45,
+                "brute force reaches at {b}, the plan found nothing"
+            ),
         }
     }
-    println!("interception vs brute force: {n} cases, {same} equal, {off_by_one} off by one, worst {worst}");
+    println!(
+        "interception vs brute force: {n} cases, {same} equal, {off_by_one} off by one, worst {worst}"
+    );
     assert!(n > 300);
     // Measured: 345 of 352 equal, the rest one cycle apart.
     assert!(same * 100 >= n * 95, "{same} of {n} equal");

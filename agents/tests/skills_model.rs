@@ -43,7 +43,14 @@ fn kicked(w: &WorldState, cmd: BodyCommand) -> Vec2 {
     };
     let b = w.ball().expect("ball");
     let me = w.me();
-    let a = kick_accel(&w.params().server, &me.ptype, b.pos.value - me.pos, me.body, power, dir);
+    let a = kick_accel(
+        &w.params().server,
+        &me.ptype,
+        b.pos.value - me.pos,
+        me.body,
+        power,
+        dir,
+    );
     b.vel_or_zero() + a
 }
 
@@ -53,70 +60,144 @@ fn kicked(w: &WorldState, cmd: BodyCommand) -> Vec2 {
 fn guard_point_is_on_the_ball_goal_segment_inside_the_area() {
     for side in [Side::Left, Side::Right] {
         let s = side.sign();
-        for (bx, by) in [(-45.0, 3.0), (-40.0, -8.0), (-30.0, 10.0), (-15.0, -5.0), (10.0, 20.0)] {
+        for (bx, by) in [
+            (-45.0, 3.0),
+            (-40.0, -8.0),
+            (-30.0, 10.0),
+            (-15.0, -5.0),
+            (10.0, 20.0),
+        ] {
             let ball = v2(bx * s, by * s);
-            let w = with_ball(world(side, true, v2(-50.0 * s, 0.0), 0.0), ball, Vec2::zeros());
+            let w = with_ball(
+                world(side, true, v2(-50.0 * s, 0.0), 0.0),
+                ball,
+                Vec2::zeros(),
+            );
             let goal = w.our_goal();
             assert_eq!(goal, v2(-52.5 * s, 0.0));
             let g = guard_point(&w);
             assert!(w.in_our_penalty_area(g), "{side:?} ball {ball:?}: {g:?}");
             let on_line = dist_to_segment(g, goal, ball);
-            assert!(on_line < 1e-9, "{side:?} ball {ball:?}: {g:?} is {on_line} off the line");
+            assert!(
+                on_line < 1e-9,
+                "{side:?} ball {ball:?}: {g:?} is {on_line} off the line"
+            );
         }
         // Depth grows with the ball's distance.
-        let near = guard_point(&with_ball(world(side, true, v2(-50.0 * s, 0.0), 0.0), v2(-44.0 * s, 0.0), Vec2::zeros()));
-        let far = guard_point(&with_ball(world(side, true, v2(-50.0 * s, 0.0), 0.0), v2(0.0, 0.0), Vec2::zeros()));
+        let near = guard_point(&with_ball(
+            world(side, true, v2(-50.0 * s, 0.0), 0.0),
+            v2(-44.0 * s, 0.0),
+            Vec2::zeros(),
+        ));
+        let far = guard_point(&with_ball(
+            world(side, true, v2(-50.0 * s, 0.0), 0.0),
+            v2(0.0, 0.0),
+            Vec2::zeros(),
+        ));
         assert!((far - v2(-52.5 * s, 0.0)).norm() > (near - v2(-52.5 * s, 0.0)).norm() + 1.0);
     }
 }
 
 #[test]
 fn goalie_goes_to_the_guard_point_then_faces_the_ball() {
-    let w = with_ball(world(Side::Left, true, v2(-51.0, 5.0), 0.0), v2(-20.0, 0.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, true, v2(-51.0, 5.0), 0.0),
+        v2(-20.0, 0.0),
+        Vec2::zeros(),
+    );
     let g = guard_point(&w);
     match GoaliePosition::new().execute(&w) {
-        Outcome::Act { body: BodyCommand::Turn { .. } | BodyCommand::Dash { .. }, .. } => {}
+        Outcome::Act {
+            body: BodyCommand::Turn { .. } | BodyCommand::Dash { .. },
+            ..
+        } => {}
         o => panic!("{o:?}"),
     }
     // Standing on the point, facing away from the ball: turns to it.
-    let w = with_ball(world(Side::Left, true, g, 180.0), v2(-20.0, 0.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, true, g, 180.0),
+        v2(-20.0, 0.0),
+        Vec2::zeros(),
+    );
     match GoaliePosition::new().execute(&w) {
-        Outcome::Act { body: BodyCommand::Turn { moment }, .. } => assert!(moment.abs() > 90.0),
+        Outcome::Act {
+            body: BodyCommand::Turn { moment },
+            ..
+        } => assert!(moment.abs() > 90.0),
         o => panic!("{o:?}"),
     }
-    let w = with_ball(world(Side::Left, true, g, dir_deg(v2(-20.0, 0.0) - g)), v2(-20.0, 0.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, true, g, dir_deg(v2(-20.0, 0.0) - g)),
+        v2(-20.0, 0.0),
+        Vec2::zeros(),
+    );
     assert_eq!(GoaliePosition::new().execute(&w), Outcome::Done);
-    let w = with_ball(world(Side::Left, false, g, 0.0), v2(-20.0, 0.0), Vec2::zeros());
-    assert_eq!(GoaliePosition::new().execute(&w), Outcome::Unable(Unable::NotGoalie));
+    let w = with_ball(
+        world(Side::Left, false, g, 0.0),
+        v2(-20.0, 0.0),
+        Vec2::zeros(),
+    );
+    assert_eq!(
+        GoaliePosition::new().execute(&w),
+        Outcome::Unable(Unable::NotGoalie)
+    );
 }
 
 #[test]
 fn goalie_moves_with_the_ball_only_after_a_catch_and_within_the_limit() {
-    let mut w = with_ball(world(Side::Right, true, v2(48.0, 2.0), 180.0), v2(47.6, 2.0), Vec2::zeros());
+    let mut w = with_ball(
+        world(Side::Right, true, v2(48.0, 2.0), 180.0),
+        v2(47.6, 2.0),
+        Vec2::zeros(),
+    );
     let target = v2(40.0, -10.0);
-    assert_eq!(GoalieMoveWithBall::new(target).execute(&w), Outcome::Unable(Unable::NoMovesLeft));
-    w.handle_hear(10, &Heard::Referee(RefereeMsg::GoalieCatchBall(Side::Right)));
-    w.handle_hear(10, &Heard::Referee(RefereeMsg::PlayMode(PlayMode::FreeKickR)));
+    assert_eq!(
+        GoalieMoveWithBall::new(target).execute(&w),
+        Outcome::Unable(Unable::NoMovesLeft)
+    );
+    w.handle_hear(
+        10,
+        &Heard::Referee(RefereeMsg::GoalieCatchBall(Side::Right)),
+    );
+    w.handle_hear(
+        10,
+        &Heard::Referee(RefereeMsg::PlayMode(PlayMode::FreeKickR)),
+    );
     match GoalieMoveWithBall::new(target).execute(&w) {
         // The right team's moves are mirrored on the wire.
-        Outcome::Act { body: BodyCommand::Move { x, y }, last: true } => {
-            assert!((x - -40.0).abs() < 1e-9 && (y - 10.0).abs() < 1e-9, "({x}, {y})");
+        Outcome::Act {
+            body: BodyCommand::Move { x, y },
+            last: true,
+        } => {
+            assert!(
+                (x - -40.0).abs() < 1e-9 && (y - 10.0).abs() < 1e-9,
+                "({x}, {y})"
+            );
         }
         o => panic!("{o:?}"),
     }
     // Outside the penalty area: kept 1 m inside.
     let o = GoalieMoveWithBall::new(v2(20.0, 30.0)).execute(&w);
-    let Some(BodyCommand::Move { x, y }) = o.body() else { panic!("{o:?}") };
+    let Some(BodyCommand::Move { x, y }) = o.body() else {
+        panic!("{o:?}")
+    };
     assert!(w.in_our_penalty_area(w.from_ours(v2(x, y))));
     w.me_mut().goalie_moves = 2;
-    assert_eq!(GoalieMoveWithBall::new(target).execute(&w), Outcome::Unable(Unable::NoMovesLeft));
+    assert_eq!(
+        GoalieMoveWithBall::new(target).execute(&w),
+        Outcome::Unable(Unable::NoMovesLeft)
+    );
 }
 
 // ------------------------------------------------------------------------- neck
 
 #[test]
 fn neck_follows_the_ball_and_view_narrows_when_close() {
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), polar(10.0, 60.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        polar(10.0, 60.0),
+        Vec2::zeros(),
+    );
     let nv = NeckControl::new().decide(&w, &Commands::new());
     let m = nv.turn_neck.expect("neck");
     assert!((m - 60.0).abs() < 2.0, "{m}");
@@ -127,7 +208,11 @@ fn neck_follows_the_ball_and_view_narrows_when_close() {
     let m2 = NeckControl::new().decide(&w, &c).turn_neck.expect("neck");
     assert!((m2 - 20.0).abs() < 2.0, "{m2}");
     // Behind: the neck stops at its limit (90).
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), polar(30.0, 150.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        polar(30.0, 150.0),
+        Vec2::zeros(),
+    );
     let nv = NeckControl::new().decide(&w, &Commands::new());
     assert_eq!(nv.turn_neck, Some(90.0));
     assert_eq!(nv.view, None);
@@ -147,7 +232,10 @@ fn search_ball_turns_until_the_ball_is_known() {
     let mut w = world(Side::Left, false, v2(0.0, 0.0), 0.0);
     w.update_before_decision();
     match SearchBall::new().execute(&w) {
-        Outcome::Act { body: BodyCommand::Turn { moment }, .. } => assert!(moment.abs() > 60.0),
+        Outcome::Act {
+            body: BodyCommand::Turn { moment },
+            ..
+        } => assert!(moment.abs() > 60.0),
         o => panic!("{o:?}"),
     }
     let w = with_ball(w, v2(5.0, 0.0), Vec2::zeros());
@@ -164,7 +252,8 @@ fn shoot_aims_away_from_the_goalie() {
         // Facing their goal.
         let mut w = world(side, false, me, if s > 0.0 { 0.0 } else { 180.0 });
         // Their goalie a little towards +y (ours frame) of the centre.
-        w.players_mut().push(PlayerState::new(Some(Team::Theirs), Some(1), v2(51.0 * s, 2.0 * s)).as_goalie());
+        w.players_mut()
+            .push(PlayerState::new(Some(Team::Theirs), Some(1), v2(51.0 * s, 2.0 * s)).as_goalie());
         let w = with_ball(w, me + v2(0.5 * s, 0.0), Vec2::zeros());
         let t = best_target(&w).expect("target");
         let ours = w.to_ours(t.point);
@@ -177,7 +266,10 @@ fn shoot_aims_away_from_the_goalie() {
         assert!(angle_diff(dir_deg(v), dir_deg(t.point - w.ball().unwrap().pos.value)) < 0.5);
         assert!(v.norm() > 2.5, "{}", v.norm());
         // With time for a positioning kick the final kick is faster still.
-        let p = KickTo::new(t.point, KickSpeed::Max).max_kicks(2).plan(&w).expect("plan");
+        let p = KickTo::new(t.point, KickSpeed::Max)
+            .max_kicks(2)
+            .plan(&w)
+            .expect("plan");
         assert!(p.final_vel.norm() >= v.norm() - 1e-9, "{p:?}");
         assert!(matches!(Shoot::new().execute(&w), Outcome::Act { .. }));
     }
@@ -187,7 +279,9 @@ fn shoot_aims_away_from_the_goalie() {
 fn pass_leads_a_running_receiver() {
     let me = v2(0.0, 0.0);
     let mut w = world(Side::Left, false, me, 0.0);
-    w.players_mut().push(PlayerState::new(Some(Team::Ours), Some(9), v2(15.0, 0.0)).moving(v2(0.0, 0.4), 90.0));
+    w.players_mut().push(
+        PlayerState::new(Some(Team::Ours), Some(9), v2(15.0, 0.0)).moving(v2(0.0, 0.4), 90.0),
+    );
     let w = with_ball(w, v2(0.5, 0.0), Vec2::zeros());
     let lp = lead_point(&w, 9, 1.2).expect("lead");
     assert!(lp.y > 3.0, "{lp:?}");
@@ -204,13 +298,21 @@ fn pass_leads_a_running_receiver() {
             at = Some(vv.norm());
             break;
         }
-        let n = ball_step(sp, p, vv * (1.0 / sp.ball_decay) * sp.ball_decay, Vec2::zeros());
+        let n = ball_step(
+            sp,
+            p,
+            vv * (1.0 / sp.ball_decay) * sp.ball_decay,
+            Vec2::zeros(),
+        );
         p = n.0;
         vv = n.1;
     }
     let at = at.expect("reaches the point");
     assert!((at - 1.2).abs() < 0.15, "arrives at {at}");
-    assert_eq!(Pass::to_player(4).execute(&w), Outcome::Unable(Unable::NoTarget));
+    assert_eq!(
+        Pass::to_player(4).execute(&w),
+        Outcome::Unable(Unable::NoTarget)
+    );
 }
 
 #[test]
@@ -220,7 +322,11 @@ fn clear_goes_up_field_away_from_opponents() {
         let me = v2(-40.0 * s, 10.0 * s);
         let mut w = world(side, false, me, 0.0);
         // An opponent straight up-field.
-        w.players_mut().push(PlayerState::new(Some(Team::Theirs), Some(9), me + v2(8.0 * s, 0.0)));
+        w.players_mut().push(PlayerState::new(
+            Some(Team::Theirs),
+            Some(9),
+            me + v2(8.0 * s, 0.0),
+        ));
         let w = with_ball(w, me + v2(0.5 * s, 0.0), Vec2::zeros());
         let a = Clear::direction(&w).expect("dir");
         let a_ours = w.to_ours_angle(a);
@@ -228,7 +334,16 @@ fn clear_goes_up_field_away_from_opponents() {
         // Bent towards the nearer touch line (+y in the ours frame here), around the opponent.
         assert!(a_ours > 10.0, "{side:?}: {a_ours}");
         let o = Clear::new().execute(&w);
-        assert!(matches!(o, Outcome::Act { body: BodyCommand::Kick { .. }, last: true }), "{o:?}");
+        assert!(
+            matches!(
+                o,
+                Outcome::Act {
+                    body: BodyCommand::Kick { .. },
+                    last: true
+                }
+            ),
+            "{o:?}"
+        );
     }
 }
 
@@ -236,37 +351,62 @@ fn clear_goes_up_field_away_from_opponents() {
 fn hold_keeps_the_ball_away_from_the_opponent() {
     let me = v2(0.0, 0.0);
     let mut w = world(Side::Left, false, me, 0.0);
-    w.players_mut().push(PlayerState::new(Some(Team::Theirs), Some(5), v2(2.0, 0.5)));
+    w.players_mut()
+        .push(PlayerState::new(Some(Team::Theirs), Some(5), v2(2.0, 0.5)));
     let w = with_ball(w, v2(0.6, 0.0), Vec2::zeros());
     let o = HoldBall::new().execute(&w);
     let Some(cmd) = o.body() else { panic!("{o:?}") };
     let v = kicked(&w, cmd);
     let next = v2(0.6, 0.0) + v;
     let opp = v2(2.0, 0.5);
-    assert!((next - opp).norm() > (v2(0.6, 0.0) - opp).norm() + 0.5, "{next:?}");
-    assert!(next.norm() < w.params().kickable_area(&w.me().ptype), "still kickable: {next:?}");
+    assert!(
+        (next - opp).norm() > (v2(0.6, 0.0) - opp).norm() + 0.5,
+        "{next:?}"
+    );
+    assert!(
+        next.norm() < w.params().kickable_area(&w.me().ptype),
+        "still kickable: {next:?}"
+    );
 }
 
 #[test]
 fn dribble_kicks_ahead_or_follows() {
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), v2(0.5, 0.1), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(0.5, 0.1),
+        Vec2::zeros(),
+    );
     let o = Dribble::new(10.0).execute(&w);
     let Some(cmd) = o.body() else { panic!("{o:?}") };
     let v = kicked(&w, cmd);
     assert!(angle_diff(dir_deg(v), 10.0) < 5.0, "{}", dir_deg(v));
     assert!((0.3..1.5).contains(&v.norm()), "{}", v.norm());
     // Not kickable: it goes for the ball.
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), v2(4.0, 0.0), v2(0.5, 0.0));
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(4.0, 0.0),
+        v2(0.5, 0.0),
+    );
     assert!(matches!(
         Dribble::new(0.0).execute(&w),
-        Outcome::Act { body: BodyCommand::Dash { .. }, .. }
+        Outcome::Act {
+            body: BodyCommand::Dash { .. },
+            ..
+        }
     ));
 }
 
 #[test]
 fn kick_off_only_on_our_kick_off() {
-    let mut w = with_ball(world(Side::Right, false, v2(0.3, 0.0), 180.0), v2(0.0, 0.0), Vec2::zeros());
-    assert_eq!(KickOff::new(v2(8.0, 0.0)).execute(&w), Outcome::Unable(Unable::NotOurKickOff));
+    let mut w = with_ball(
+        world(Side::Right, false, v2(0.3, 0.0), 180.0),
+        v2(0.0, 0.0),
+        Vec2::zeros(),
+    );
+    assert_eq!(
+        KickOff::new(v2(8.0, 0.0)).execute(&w),
+        Outcome::Unable(Unable::NotOurKickOff)
+    );
     w.game_mut().set_play_mode(PlayMode::KickOffR, 1);
     let o = KickOff::new(v2(8.0, 0.0)).execute(&w);
     assert!(matches!(o.body(), Some(BodyCommand::Kick { .. })), "{o:?}");
@@ -276,19 +416,36 @@ fn kick_off_only_on_our_kick_off() {
 
 #[test]
 fn go_to_turns_first_when_far_off_then_dashes_without_overshooting() {
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 90.0), v2(30.0, 30.0), Vec2::zeros());
-    assert!(matches!(GoTo::new(v2(10.0, 0.0)).execute(&w).body(), Some(BodyCommand::Turn { .. })));
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), v2(30.0, 30.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 90.0),
+        v2(30.0, 30.0),
+        Vec2::zeros(),
+    );
+    assert!(matches!(
+        GoTo::new(v2(10.0, 0.0)).execute(&w).body(),
+        Some(BodyCommand::Turn { .. })
+    ));
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(30.0, 30.0),
+        Vec2::zeros(),
+    );
     match GoTo::new(v2(0.8, 0.0)).tolerance(0.1).execute(&w) {
         // 0.8 m needs 0.8 / 0.006 = 133 power: capped at 100; 0.4 m needs 66.7.
-        Outcome::Act { body: BodyCommand::Dash { power, dir }, last: false } => {
+        Outcome::Act {
+            body: BodyCommand::Dash { power, dir },
+            last: false,
+        } => {
             assert_eq!(power, 100.0);
             assert!(dir.abs() < 1e-9);
         }
         o => panic!("{o:?}"),
     }
     match GoTo::new(v2(0.4, 0.0)).tolerance(0.1).execute(&w) {
-        Outcome::Act { body: BodyCommand::Dash { power, .. }, last: true } => {
+        Outcome::Act {
+            body: BodyCommand::Dash { power, .. },
+            last: true,
+        } => {
             assert!((power - 0.4 / 0.006).abs() < 1e-6, "{power}");
         }
         o => panic!("{o:?}"),
@@ -299,7 +456,11 @@ fn go_to_turns_first_when_far_off_then_dashes_without_overshooting() {
 
 #[test]
 fn intentions_finish_on_their_last_step() {
-    let w = with_ball(world(Side::Left, false, v2(0.0, 0.0), 0.0), v2(0.5, 0.0), Vec2::zeros());
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(0.5, 0.0),
+        Vec2::zeros(),
+    );
     let mut k = Stepped::new(KickTo::new(v2(20.0, 0.0), KickSpeed::Initial(1.5)));
     assert!(!k.finished());
     assert!(matches!(k.step(&w), Outcome::Act { last: true, .. }));

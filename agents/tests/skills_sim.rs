@@ -98,13 +98,21 @@ fn belief(sim: &World, id: PlayerId) -> WorldState {
         me.pos_error = 0.01;
         me.body_error = 0.01;
     }
-    w.set_ball(Some(BallState::new(av(sim.ball().pos()), av(sim.ball().vel()))));
+    w.set_ball(Some(BallState::new(
+        av(sim.ball().pos()),
+        av(sim.ball().vel()),
+    )));
     for (i, o) in sim.players().iter().enumerate() {
         if !o.enabled || i == id.index() {
             continue;
         }
-        let t = if o.side == p.side { Team::Ours } else { Team::Theirs };
-        let mut s = PlayerState::new(Some(t), Some(o.unum), av(o.pos())).moving(av(o.vel()), o.body.to_degrees());
+        let t = if o.side == p.side {
+            Team::Ours
+        } else {
+            Team::Theirs
+        };
+        let mut s = PlayerState::new(Some(t), Some(o.unum), av(o.pos()))
+            .moving(av(o.vel()), o.body.to_degrees());
         s.goalie = o.goalie;
         w.players_mut().push(s);
     }
@@ -123,7 +131,10 @@ fn run(sim: &mut World, rng: &mut SimRng, id: PlayerId, cmd: &BodyCommand) {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn range(&mut self, lo: f64, hi: f64) -> f64 {
@@ -162,11 +173,20 @@ fn kick_to_point_gives_the_wanted_velocity() {
     place(&mut sim, a, v2(0.0, 0.0), Vec2::zeros(), 0.0);
     place_ball(&mut sim, v2(0.6, 0.1), Vec2::zeros());
     let target = v2(20.0, 8.0);
-    let (v, kicks) = kick_through(&mut sim, &mut rng, a, &KickTo::new(target, KickSpeed::Initial(2.0)));
+    let (v, kicks) = kick_through(
+        &mut sim,
+        &mut rng,
+        a,
+        &KickTo::new(target, KickSpeed::Initial(2.0)),
+    );
     assert_eq!(kicks, 1);
     assert!((v.norm() - 2.0).abs() < 0.01, "speed {}", v.norm());
     let want = dir_deg(target - v2(0.6, 0.1));
-    assert!(norm_deg(dir_deg(v) - want).abs() < 0.2, "dir {} want {want}", dir_deg(v));
+    assert!(
+        norm_deg(dir_deg(v) - want).abs() < 0.2,
+        "dir {} want {want}",
+        dir_deg(v)
+    );
 }
 
 #[test]
@@ -185,7 +205,11 @@ fn multi_kick_when_the_ball_is_behind() {
     assert!((v.norm() - 2.6).abs() < 0.03, "speed {}", v.norm());
     let from = av(sim.ball().pos()) - v;
     let want = dir_deg(target - from);
-    assert!(norm_deg(dir_deg(v) - want).abs() < 0.5, "dir {} want {want}", dir_deg(v));
+    assert!(
+        norm_deg(dir_deg(v) - want).abs() < 0.5,
+        "dir {} want {want}",
+        dir_deg(v)
+    );
 }
 
 #[test]
@@ -194,7 +218,12 @@ fn arrival_speed_at_the_target() {
     place(&mut sim, a, v2(-20.0, -5.0), Vec2::zeros(), 30.0);
     place_ball(&mut sim, v2(-20.0, -5.0) + polar(0.5, 30.0), Vec2::zeros());
     let target = v2(-5.0, 2.0);
-    let (_, _) = kick_through(&mut sim, &mut rng, a, &KickTo::new(target, KickSpeed::Arrival(1.0)));
+    let (_, _) = kick_through(
+        &mut sim,
+        &mut rng,
+        a,
+        &KickTo::new(target, KickSpeed::Arrival(1.0)),
+    );
     // Roll on until the ball passes the target.
     let mut best = f64::INFINITY;
     let mut speed_there = 0.0;
@@ -218,9 +247,19 @@ fn randomized_kicks_deliver_what_the_plan_claims() {
         let (mut sim, mut rng, a, _) = new_sim(false);
         let body = g.range(-180.0, 180.0);
         let me = v2(g.range(-30.0, 30.0), g.range(-20.0, 20.0));
-        place(&mut sim, a, me, polar(g.range(0.0, 0.3), g.range(-180.0, 180.0)), body);
+        place(
+            &mut sim,
+            a,
+            me,
+            polar(g.range(0.0, 0.3), g.range(-180.0, 180.0)),
+            body,
+        );
         let rel = polar(g.range(0.45, 1.0), g.range(-180.0, 180.0));
-        place_ball(&mut sim, me + rel, polar(g.range(0.0, 1.2), g.range(-180.0, 180.0)));
+        place_ball(
+            &mut sim,
+            me + rel,
+            polar(g.range(0.0, 1.2), g.range(-180.0, 180.0)),
+        );
         let target = me + polar(g.range(5.0, 30.0), g.range(-180.0, 180.0));
         let speed = g.range(0.5, 2.6);
         let skill = KickTo::new(target, KickSpeed::Initial(speed));
@@ -240,7 +279,10 @@ fn randomized_kicks_deliver_what_the_plan_claims() {
         if (v.norm() - speed).abs() < 0.05 && dir_err < 1.0 {
             ok += 1;
         } else {
-            println!("off: wanted {speed:.2} got {:.3}, dir err {dir_err:.2}, plan {plan:?}", v.norm());
+            println!(
+                "off: wanted {speed:.2} got {:.3}, dir err {dir_err:.2}, plan {plan:?}",
+                v.norm()
+            );
         }
     }
     println!("kicks: {total} set-ups, {claimed} plans reaching the speed, {ok} delivered");
@@ -256,7 +298,9 @@ fn stop_ball_cancels_a_slow_ball() {
     place_ball(&mut sim, v2(5.0, 5.6), v2(0.4, -0.2));
     let w = belief(&sim, a);
     let o = StopBall::new().execute(&w);
-    let Outcome::Act { body, last: true } = o else { panic!("{o:?}") };
+    let Outcome::Act { body, last: true } = o else {
+        panic!("{o:?}")
+    };
     run(&mut sim, &mut rng, a, &body);
     assert!(av(sim.ball().vel()).norm() < 0.01, "{:?}", sim.ball().vel());
 }
@@ -265,13 +309,19 @@ fn stop_ball_cancels_a_slow_ball() {
 fn kicks_refuse_a_ball_out_of_reach() {
     let (sim, _, a, _) = new_sim(false);
     let mut w = belief(&sim, a);
-    w.set_ball(Some(BallState::new(w.me().pos + v2(3.0, 0.0), Vec2::zeros())));
+    w.set_ball(Some(BallState::new(
+        w.me().pos + v2(3.0, 0.0),
+        Vec2::zeros(),
+    )));
     assert_eq!(
         KickTo::new(v2(0.0, 0.0), KickSpeed::Max).execute(&w),
         Outcome::Unable(Unable::BallNotKickable)
     );
     w.set_ball(None);
-    assert_eq!(StopBall::new().execute(&w), Outcome::Unable(Unable::BallUnknown));
+    assert_eq!(
+        StopBall::new().execute(&w),
+        Outcome::Unable(Unable::BallUnknown)
+    );
 }
 
 // --------------------------------------------------------------------- interception
@@ -283,11 +333,23 @@ fn intercept_closed_loop_reaches_the_ball_when_planned() {
     for _ in 0..60 {
         let (mut sim, mut rng, a, _) = new_sim(false);
         let me = v2(g.range(-20.0, 20.0), g.range(-15.0, 15.0));
-        place(&mut sim, a, me, polar(g.range(0.0, 0.4), g.range(-180.0, 180.0)), g.range(-180.0, 180.0));
+        place(
+            &mut sim,
+            a,
+            me,
+            polar(g.range(0.0, 0.4), g.range(-180.0, 180.0)),
+            g.range(-180.0, 180.0),
+        );
         let ball = me + polar(g.range(3.0, 20.0), g.range(-180.0, 180.0));
-        place_ball(&mut sim, ball, polar(g.range(0.0, 2.5), g.range(-180.0, 180.0)));
+        place_ball(
+            &mut sim,
+            ball,
+            polar(g.range(0.0, 2.5), g.range(-180.0, 180.0)),
+        );
         let w = belief(&sim, a);
-        let Some(plan) = Intercept::new().plan(&w) else { continue };
+        let Some(plan) = Intercept::new().plan(&w) else {
+            continue;
+        };
         // The referee would restart a ball that leaves the pitch.
         if plan.point.x.abs() > 51.0 || plan.point.y.abs() > 33.0 {
             continue;
@@ -299,19 +361,29 @@ fn intercept_closed_loop_reaches_the_ball_when_planned() {
                 reached = Some(c);
                 break;
             }
-            let Some(body) = Intercept::new().execute(&w).body() else { break };
+            let Some(body) = Intercept::new().execute(&w).body() else {
+                break;
+            };
             run(&mut sim, &mut rng, a, &body);
         }
-        let r = reached.unwrap_or_else(|| panic!("not reached within plan {} + 5: {plan:?}", plan.cycles));
+        let r = reached
+            .unwrap_or_else(|| panic!("not reached within plan {} + 5: {plan:?}", plan.cycles));
         diffs.push(r as i64 - plan.cycles as i64);
     }
-    println!("closed loop: {} interceptions, (actual - planned) {:?}", diffs.len(), diffs);
+    println!(
+        "closed loop: {} interceptions, (actual - planned) {:?}",
+        diffs.len(),
+        diffs
+    );
     assert!(diffs.len() >= 40);
     // The plan is kept: never later than planned by more than a cycle, and rarely
     // earlier (the model is the conservative one of the two).
     assert!(diffs.iter().all(|d| *d <= 1), "late: {diffs:?}");
     let early = diffs.iter().filter(|d| **d < -1).count();
-    assert!(early * 10 <= diffs.len(), "{early} earlier by more than a cycle");
+    assert!(
+        early * 10 <= diffs.len(),
+        "{early} earlier by more than a cycle"
+    );
 }
 
 // -------------------------------------------------------------------------- moving
@@ -344,10 +416,16 @@ fn dash_power_keeps_the_stamina_reserve() {
     let policy = StaminaPolicy::normal(&belief(&sim, a).params().clone());
     for _ in 0..80 {
         let w = belief(&sim, a);
-        let Some(body) = GoTo::new(v2(45.0, 0.0)).stamina(policy).execute(&w).body() else { break };
+        let Some(body) = GoTo::new(v2(45.0, 0.0)).stamina(policy).execute(&w).body() else {
+            break;
+        };
         run(&mut sim, &mut rng, a, &body);
         let s = sim.player(a).expect("a").stamina;
-        assert!(s >= policy.reserve - 1e-6, "stamina {s} below the reserve {}", policy.reserve);
+        assert!(
+            s >= policy.reserve - 1e-6,
+            "stamina {s} below the reserve {}",
+            policy.reserve
+        );
     }
     // Started at 8000 and ran 80 cycles at full power where it could.
     let s = sim.player(a).expect("a").stamina;
@@ -358,13 +436,28 @@ fn dash_power_keeps_the_stamina_reserve() {
     sim2.player_mut(a2).expect("a").stamina = policy.reserve + 10.0;
     let w = belief(&sim2, a2);
     let urgent = StaminaPolicy::urgent(w.params());
-    let b = GoTo::new(v2(45.0, 0.0)).stamina(urgent).execute(&w).body().expect("dash");
-    let BodyCommand::Dash { power, .. } = b else { panic!("{b:?}") };
+    let b = GoTo::new(v2(45.0, 0.0))
+        .stamina(urgent)
+        .execute(&w)
+        .body()
+        .expect("dash");
+    let BodyCommand::Dash { power, .. } = b else {
+        panic!("{b:?}")
+    };
     assert_eq!(power, 100.0);
     run(&mut sim2, &mut rng2, a2, &b);
-    let n = GoTo::new(v2(45.0, 0.0)).stamina(policy).execute(&belief(&sim2, a2)).body().expect("dash");
-    let BodyCommand::Dash { power, .. } = n else { panic!("{n:?}") };
-    assert!(power < 100.0, "normal policy below the reserve dashes {power}");
+    let n = GoTo::new(v2(45.0, 0.0))
+        .stamina(policy)
+        .execute(&belief(&sim2, a2))
+        .body()
+        .expect("dash");
+    let BodyCommand::Dash { power, .. } = n else {
+        panic!("{n:?}")
+    };
+    assert!(
+        power < 100.0,
+        "normal policy below the reserve dashes {power}"
+    );
 }
 
 #[test]
@@ -373,8 +466,12 @@ fn turn_to_accounts_for_inertia() {
     place(&mut sim, a, v2(0.0, 0.0), polar(0.3, 0.0), 0.0);
     let w = belief(&sim, a);
     let o = TurnTo::angle(40.0).execute(&w);
-    let Outcome::Act { body, last: true } = o else { panic!("{o:?}") };
-    let BodyCommand::Turn { moment } = body else { panic!() };
+    let Outcome::Act { body, last: true } = o else {
+        panic!("{o:?}")
+    };
+    let BodyCommand::Turn { moment } = body else {
+        panic!()
+    };
     // 40 * (1 + 5 * 0.3) = 100.
     assert!((moment - 100.0).abs() < 1e-6, "{moment}");
     run(&mut sim, &mut rng, a, &body);
@@ -393,7 +490,13 @@ fn goalie_catches_only_when_catchable() {
     let w = belief(&sim, a);
     assert!(w.me().catchable);
     let o = Catch::new().execute(&w);
-    let Outcome::Act { body: body @ BodyCommand::Catch { dir }, last: true } = o else { panic!("{o:?}") };
+    let Outcome::Act {
+        body: body @ BodyCommand::Catch { dir },
+        last: true,
+    } = o
+    else {
+        panic!("{o:?}")
+    };
     assert!((dir - dir_deg(v2(1.0, -0.4))).abs() < 1e-6);
     run(&mut sim, &mut rng, a, &body);
     let caught = sim.drain_events();
@@ -411,23 +514,39 @@ fn goalie_catches_only_when_catchable() {
     ] {
         w.set_ball(Some(BallState::new(ball, Vec2::zeros())));
         w.update_before_decision();
-        assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotCatchable), "{why}");
+        assert_eq!(
+            Catch::new().execute(&w),
+            Outcome::Unable(Unable::NotCatchable),
+            "{why}"
+        );
     }
     w.me_mut().pos = v2(-30.0, 0.0);
     w.set_ball(Some(BallState::new(v2(-29.0, 0.0), Vec2::zeros())));
     w.update_before_decision();
-    assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotCatchable), "outside the area");
+    assert_eq!(
+        Catch::new().execute(&w),
+        Outcome::Unable(Unable::NotCatchable),
+        "outside the area"
+    );
     w.me_mut().pos = me;
     w.set_ball(Some(BallState::new(me + v2(0.8, 0.0), Vec2::zeros())));
     w.game_mut().set_play_mode(PlayMode::KickInL, 1);
     w.update_before_decision();
-    assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotCatchable), "not play_on");
+    assert_eq!(
+        Catch::new().execute(&w),
+        Outcome::Unable(Unable::NotCatchable),
+        "not play_on"
+    );
     w.game_mut().set_play_mode(PlayMode::PlayOn, 2);
     let mut b = BallState::new(me + v2(0.8, 0.0), Vec2::zeros());
     b.last_touch = Some(Team::Ours);
     w.set_ball(Some(b));
     w.update_before_decision();
-    assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotCatchable), "back pass");
+    assert_eq!(
+        Catch::new().execute(&w),
+        Outcome::Unable(Unable::NotCatchable),
+        "back pass"
+    );
     w.me_mut().goalie = false;
     assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotGoalie));
 }

@@ -12,7 +12,10 @@ use bridge::ServerMessage;
 use bridge::see::GlobalObject;
 use bridge::transcript::{Direction, parse};
 
-const FIX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures/rcssserver/");
+const FIX: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shared/fixtures/rcssserver/"
+);
 
 fn server_messages(file: &str, port: u16) -> Vec<ServerMessage> {
     let text = std::fs::read(format!("{FIX}{file}")).expect("fixture");
@@ -91,12 +94,60 @@ struct Run {
 }
 
 const RUNS: &[Run] = &[
-    Run { name: "p19_single", player: "p19_single.player.txt", truth: "p19_single.trainer.txt", truth_port: 6001, team: "Alpha", unum: 1, goalie: false },
-    Run { name: "teams.alpha2", player: "teams.alpha2.txt", truth: "teams.trainer.txt", truth_port: 6001, team: "Alpha", unum: 2, goalie: false },
-    Run { name: "teams.beta2", player: "teams.beta2.txt", truth: "teams.trainer.txt", truth_port: 6001, team: "Beta", unum: 2, goalie: false },
-    Run { name: "goalie.goalie", player: "goalie.goalie.txt", truth: "goalie.trainer.txt", truth_port: 6001, team: "Alpha", unum: 1, goalie: true },
-    Run { name: "goalie.beta_player", player: "goalie.beta_player.txt", truth: "goalie.trainer.txt", truth_port: 6001, team: "Beta", unum: 1, goalie: false },
-    Run { name: "short_game.alpha1", player: "short_game.alpha1.txt", truth: "short_game.coach_alpha.txt", truth_port: 6002, team: "Alpha", unum: 1, goalie: false },
+    Run {
+        name: "p19_single",
+        player: "p19_single.player.txt",
+        truth: "p19_single.trainer.txt",
+        truth_port: 6001,
+        team: "Alpha",
+        unum: 1,
+        goalie: false,
+    },
+    Run {
+        name: "teams.alpha2",
+        player: "teams.alpha2.txt",
+        truth: "teams.trainer.txt",
+        truth_port: 6001,
+        team: "Alpha",
+        unum: 2,
+        goalie: false,
+    },
+    Run {
+        name: "teams.beta2",
+        player: "teams.beta2.txt",
+        truth: "teams.trainer.txt",
+        truth_port: 6001,
+        team: "Beta",
+        unum: 2,
+        goalie: false,
+    },
+    Run {
+        name: "goalie.goalie",
+        player: "goalie.goalie.txt",
+        truth: "goalie.trainer.txt",
+        truth_port: 6001,
+        team: "Alpha",
+        unum: 1,
+        goalie: true,
+    },
+    Run {
+        name: "goalie.beta_player",
+        player: "goalie.beta_player.txt",
+        truth: "goalie.trainer.txt",
+        truth_port: 6001,
+        team: "Beta",
+        unum: 1,
+        goalie: false,
+    },
+    Run {
+        name: "short_game.alpha1",
+        player: "short_game.alpha1.txt",
+        truth: "short_game.coach_alpha.txt",
+        truth_port: 6002,
+        team: "Alpha",
+        unum: 1,
+        goalie: false,
+    },
 ];
 
 fn pct(v: &mut [f64], p: f64) -> f64 {
@@ -131,8 +182,12 @@ fn localization_matches_see_global() {
         let (mut see_err, mut world_err, mut body_err) = (Vec::new(), Vec::new(), Vec::new());
         for m in server_messages(run.player, 6000) {
             w.handle_message(&m);
-            let ServerMessage::See(see) = &m else { continue };
-            let Some(t) = truth.get(&see.time) else { continue };
+            let ServerMessage::See(see) = &m else {
+                continue;
+            };
+            let Some(t) = truth.get(&see.time) else {
+                continue;
+            };
             if !quantized(see) {
                 continue;
             }
@@ -148,7 +203,12 @@ fn localization_matches_see_global() {
                 worst_body = worst_body.max(b);
             }
         }
-        assert!(see_err.len() >= 10, "{}: only {} sees with truth", run.name, see_err.len());
+        assert!(
+            see_err.len() >= 10,
+            "{}: only {} sees with truth",
+            run.name,
+            see_err.len()
+        );
         println!(
             "{:20} sees {:4}  see-only error median {:.3} p90 {:.3} max {:.3}  world median {:.3} p90 {:.3} max {:.3}  body median {:.2} max {:.2}",
             run.name,
@@ -166,14 +226,28 @@ fn localization_matches_see_global() {
         all_world.extend(world_err);
         all_body.extend(body_err);
     }
-    let (m, p90, mx) = (pct(&mut all_see, 0.5), pct(&mut all_see, 0.9), pct(&mut all_see, 1.0));
-    let (wm, wp90, wmx) = (pct(&mut all_world, 0.5), pct(&mut all_world, 0.9), pct(&mut all_world, 1.0));
+    let (m, p90, mx) = (
+        pct(&mut all_see, 0.5),
+        pct(&mut all_see, 0.9),
+        pct(&mut all_see, 1.0),
+    );
+    let (wm, wp90, wmx) = (
+        pct(&mut all_world, 0.5),
+        pct(&mut all_world, 0.9),
+        pct(&mut all_world, 1.0),
+    );
     let (bm, bmx) = (pct(&mut all_body, 0.5), pct(&mut all_body, 1.0));
-    println!("all: {} sees; see-only median {m:.3} p90 {p90:.3} max {mx:.3}; world median {wm:.3} p90 {wp90:.3} max {wmx:.3}; body median {bm:.2} max {bmx:.2}", all_see.len());
+    println!(
+        "all: {} sees; see-only median {m:.3} p90 {p90:.3} max {mx:.3}; world median {wm:.3} p90 {wp90:.3} max {wmx:.3}; body median {bm:.2} max {bmx:.2}",
+        all_see.len()
+    );
     // Measured: see-only median 0.035 m, p90 0.067, max 0.134; body median 0.12, max
     // 0.54 degree (the truth's body is itself rounded to a degree).
     assert!(m < 0.1 && p90 < 0.2 && mx < 0.3, "see-only {m} {p90} {mx}");
-    assert!(wm < 0.1 && wp90 < 0.2 && wmx < 0.3, "world {wm} {wp90} {wmx}");
+    assert!(
+        wm < 0.1 && wp90 < 0.2 && wmx < 0.3,
+        "world {wm} {wp90} {wmx}"
+    );
     assert!(bm < 0.5 && worst_body < 1.0, "body {bm} {worst_body}");
 }
 
@@ -194,14 +268,23 @@ fn dead_reckoning_between_sees() {
                 continue;
             }
             w.update_before_decision();
-            let Some(t) = truth.get(&w.time()) else { continue };
+            let Some(t) = truth.get(&w.time()) else {
+                continue;
+            };
             if w.me().pos_age.is_some_and(|a| a > 0) && w.me().pos_age < Some(4) {
                 errs.push((w.me().pos - t.pos).norm());
             }
         }
     }
-    let (m, p90, mx) = (pct(&mut errs, 0.5), pct(&mut errs, 0.9), pct(&mut errs, 1.0));
-    println!("dead reckoning: {} cycles, median {m:.3} p90 {p90:.3} max {mx:.3}", errs.len());
+    let (m, p90, mx) = (
+        pct(&mut errs, 0.5),
+        pct(&mut errs, 0.9),
+        pct(&mut errs, 1.0),
+    );
+    println!(
+        "dead reckoning: {} cycles, median {m:.3} p90 {p90:.3} max {mx:.3}",
+        errs.len()
+    );
     assert!(errs.len() > 100);
     assert!(m < 0.15 && p90 < 0.4, "{m} {p90} {mx}");
 }
@@ -229,16 +312,21 @@ fn ball_position_and_velocity_from_change_values() {
             if let ServerMessage::SenseBody(sb) = &m {
                 focused = sb.focus_point.is_some_and(|(d, _)| d > 0.0);
             }
-            let ServerMessage::See(see) = &m else { continue };
+            let ServerMessage::See(see) = &m else {
+                continue;
+            };
             if !quantized(see) {
                 continue;
             }
-            let Some((tp, tv)) = bt.get(&see.time) else { continue };
+            let Some((tp, tv)) = bt.get(&see.time) else {
+                continue;
+            };
             let Some(b) = w.ball() else { continue };
             let Some((dist, _)) = b.rel else { continue };
-            let has_change = see.objects.iter().any(|o| {
-                matches!(o.name, bridge::see::ObjectName::Ball) && o.change.is_some()
-            });
+            let has_change = see
+                .objects
+                .iter()
+                .any(|o| matches!(o.name, bridge::see::ObjectName::Ball) && o.change.is_some());
             if !has_change {
                 continue;
             }
@@ -257,7 +345,11 @@ fn ball_position_and_velocity_from_change_values() {
         }
     }
     let (pm, pmx) = (pct(&mut pos_err, 0.5), pct(&mut pos_err, 1.0));
-    let (vm, v90, vmx) = (pct(&mut vel_err, 0.5), pct(&mut vel_err, 0.9), pct(&mut vel_err, 1.0));
+    let (vm, v90, vmx) = (
+        pct(&mut vel_err, 0.5),
+        pct(&mut vel_err, 0.9),
+        pct(&mut vel_err, 1.0),
+    );
     println!(
         "ball: {} sees ({moving} of a ball faster than 0.5 m/cycle); position error / distance median {pm:.4} max {pmx:.4}; velocity error median {vm:.3} p90 {v90:.3} max {vmx:.3}",
         pos_err.len()

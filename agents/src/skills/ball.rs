@@ -6,9 +6,9 @@ use crate::world::motion::{ball_travel, kick_rate};
 use crate::world::{BodyCommand, Team, WorldState};
 
 use super::intercept::Intercept;
+use super::kick::{KickSpeed, KickTo, StopBall};
 pub use super::pass::{Pass, PassTarget};
 pub use super::shoot::Shoot;
-use super::kick::{KickSpeed, KickTo, StopBall};
 use super::{Outcome, Unable};
 
 pub(crate) fn kickable(w: &WorldState) -> Result<(), Unable> {
@@ -53,14 +53,20 @@ impl Dribble {
         // Facing away from the dribble: a short kick, so the turn that follows does not
         // lose the ball.
         let off = angle_diff(me.body, self.dir);
-        let d = if off > 60.0 { self.kick_distance.min(1.5) } else { self.kick_distance };
+        let d = if off > 60.0 {
+            self.kick_distance.min(1.5)
+        } else {
+            self.kick_distance
+        };
         let target = me.pos + polar(d, self.dir);
         // The ball should be at the target when I am: my cycles to get there.
         let mut cfg = InterceptConfig::kickable(sp, &me.ptype, 0.3);
         cfg.max_cycles = 30;
         let mut mover = w.self_mover();
         mover.body = Some(if off > 60.0 { me.body } else { self.dir });
-        let n = reach_point(sp, &mover, target, &cfg).map_or(4, |p| p.cycles()).clamp(2, 20);
+        let n = reach_point(sp, &mover, target, &cfg)
+            .map_or(4, |p| p.cycles())
+            .clamp(2, 20);
         let dist = (target - w.ball().map_or(me.pos, |b| b.pos.value)).norm();
         // v0 covering `dist` in n cycles: dist = v0 (1 - q^n) / (1 - q).
         let unit = ball_travel(sp, 1.0, n);
@@ -91,7 +97,11 @@ impl Clear {
         let side = if ob.y.abs() < 1.0 {
             // The side with fewer opponents.
             let (l, r) = w.opponents().fold((0, 0), |(l, r), o| {
-                if w.to_ours(o.pos.value).y < 0.0 { (l + 1, r) } else { (l, r + 1) }
+                if w.to_ours(o.pos.value).y < 0.0 {
+                    (l + 1, r)
+                } else {
+                    (l, r + 1)
+                }
             });
             if l <= r { -1.0 } else { 1.0 }
         } else {
@@ -129,7 +139,9 @@ impl Clear {
             return Outcome::Unable(Unable::BallUnknown);
         };
         let b = w.ball().map_or(w.me().pos, |b| b.pos.value);
-        KickTo::new(b + polar(40.0, a), KickSpeed::Max).max_kicks(1).execute(w)
+        KickTo::new(b + polar(40.0, a), KickSpeed::Max)
+            .max_kicks(1)
+            .execute(w)
     }
 }
 
@@ -147,7 +159,8 @@ impl HoldBall {
     fn spot(w: &WorldState) -> Vec2 {
         let me = w.me();
         let p = w.params();
-        let d = p.kickable_area(&me.ptype) * 0.6 + (me.ptype.player_size + p.server.ball_size) * 0.4;
+        let d =
+            p.kickable_area(&me.ptype) * 0.6 + (me.ptype.player_size + p.server.ball_size) * 0.4;
         let away = w
             .nearest_opponent_to(me.pos)
             .filter(|o| (o.pos.value - me.pos).norm() < 6.0)
@@ -207,7 +220,9 @@ impl KickOff {
                 super::body::GoTo::new(b).tolerance(0.6).execute(w)
             }
             Err(e) => Outcome::Unable(e),
-            Ok(()) => KickTo::new(self.target, KickSpeed::Arrival(1.0)).max_kicks(2).execute(w),
+            Ok(()) => KickTo::new(self.target, KickSpeed::Arrival(1.0))
+                .max_kicks(2)
+                .execute(w),
         }
     }
 }

@@ -1,8 +1,8 @@
 //! Moving the body: turn to a point or an angle, go to a point, and the dash power a
 //! stamina policy allows.
 
-use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
 use crate::world::geom::ClampF;
+use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
 use crate::world::motion::{self, dash_dir_rate, dash_dir_used};
 use crate::world::params::Params;
 use crate::world::{BodyCommand, SelfState, WorldState};
@@ -43,12 +43,19 @@ impl StaminaPolicy {
 
 /// The dash power (0..=`max_dash_power`) closest to `wanted` that keeps stamina above
 /// the policy's reserve after this cycle's recovery.
-pub fn dash_power_for_stamina(me: &SelfState, params: &Params, wanted: f64, policy: StaminaPolicy) -> f64 {
+pub fn dash_power_for_stamina(
+    me: &SelfState,
+    params: &Params,
+    wanted: f64,
+    policy: StaminaPolicy,
+) -> f64 {
     let sp = &params.server;
     let wanted = if wanted.is_finite() { wanted } else { 0.0 };
     let inc = me.recovery * me.ptype.stamina_inc_max;
     let afford = me.stamina + inc - policy.reserve;
-    wanted.min(afford).clampf(sp.min_dash_power.max(0.0), sp.max_dash_power)
+    wanted
+        .min(afford)
+        .clampf(sp.min_dash_power.max(0.0), sp.max_dash_power)
 }
 
 /// Turn the body to a point or to an absolute direction.
@@ -187,11 +194,18 @@ impl GoTo {
         if dist <= self.tolerance {
             // Drifting there anyway: no dash needed (a dash of 0 keeps the cycle's
             // body command explicit).
-            return Outcome::last(BodyCommand::Dash { power: 0.0, dir: 0.0 });
+            return Outcome::last(BodyCommand::Dash {
+                power: 0.0,
+                dir: 0.0,
+            });
         }
-        let ang_tol = self
-            .angle_tolerance
-            .unwrap_or_else(|| (self.tolerance / dist).min(1.0).asin().to_degrees().max(10.0));
+        let ang_tol = self.angle_tolerance.unwrap_or_else(|| {
+            (self.tolerance / dist)
+                .min(1.0)
+                .asin()
+                .to_degrees()
+                .max(10.0)
+        });
         let diff = norm_deg(dir_deg(rel) - me.body);
         let back = self.allow_back && diff.abs() > 180.0 - ang_tol && dist < 5.0;
         if diff.abs() > ang_tol && !back {
@@ -204,9 +218,15 @@ impl GoTo {
         // Land on the point: the step is vel + accel along u.
         let need = (rel.dot(&u)).max(0.0);
         let per_power = me.effort * me.ptype.dash_power_rate * rate;
-        let land = if per_power > 0.0 { need / per_power } else { sp.max_dash_power };
+        let land = if per_power > 0.0 {
+            need / per_power
+        } else {
+            sp.max_dash_power
+        };
         let cap = self.max_power.unwrap_or(sp.max_dash_power);
-        let policy = self.stamina.unwrap_or_else(|| StaminaPolicy::normal(params));
+        let policy = self
+            .stamina
+            .unwrap_or_else(|| StaminaPolicy::normal(params));
         let power = dash_power_for_stamina(me, params, land.min(cap), policy);
         let body = BodyCommand::Dash { power, dir };
         let after = w.predict_self_after(&body);

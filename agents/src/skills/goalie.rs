@@ -27,8 +27,12 @@ pub fn guard_point(w: &WorldState) -> Vec2 {
     let depth = (1.0 + 0.12 * dist).clamp(1.0, 6.0).min(dist);
     let p = w.to_ours(g + rel * (depth / dist));
     // Inside the penalty area, in front of the goal line, not wider than the posts + 1.
-    let x = p.x.clamp(-f.half_length + 0.5, -f.half_length + f.penalty_length - 1.0);
-    let y = p.y.clamp(-(f.goal_half_width + 1.0), f.goal_half_width + 1.0);
+    let x = p.x.clamp(
+        -f.half_length + 0.5,
+        -f.half_length + f.penalty_length - 1.0,
+    );
+    let y =
+        p.y.clamp(-(f.goal_half_width + 1.0), f.goal_half_width + 1.0);
     w.from_ours(v2(x, y))
 }
 
@@ -47,7 +51,9 @@ impl GoaliePosition {
         }
         let p = guard_point(w);
         // A far ball leaves time: a looser tolerance saves stamina.
-        let ball_dist = w.ball().map_or(30.0, |b| (b.pos.value - w.our_goal()).norm());
+        let ball_dist = w
+            .ball()
+            .map_or(30.0, |b| (b.pos.value - w.our_goal()).norm());
         let tol = (0.3 + ball_dist * 0.02).min(1.2);
         let go = GoTo::new(p)
             .tolerance(tol)
@@ -128,8 +134,12 @@ impl GoalieMoveWithBall {
         }
         let f = w.field();
         let o = w.to_ours(self.target);
-        let x = o.x.clamp(-f.half_length + 1.0, -f.half_length + f.penalty_length - 1.0);
-        let y = o.y.clamp(-f.penalty_half_width + 1.0, f.penalty_half_width - 1.0);
+        let x = o.x.clamp(
+            -f.half_length + 1.0,
+            -f.half_length + f.penalty_length - 1.0,
+        );
+        let y =
+            o.y.clamp(-f.penalty_half_width + 1.0, f.penalty_half_width - 1.0);
         let p = w.from_ours(v2(x, y));
         if (p - w.me().pos).norm() < 0.3 {
             return Outcome::Done;
@@ -190,7 +200,11 @@ impl GoalieKickOut {
         match c {
             Some(a) => {
                 // +y in the ours frame is 90 degrees there.
-                let side = if angle_diff(a, w.from_ours_angle(90.0)) < 90.0 { 1.0 } else { -1.0 };
+                let side = if angle_diff(a, w.from_ours_angle(90.0)) < 90.0 {
+                    1.0
+                } else {
+                    -1.0
+                };
                 let t = w.from_ours(v2(-15.0, 28.0 * side));
                 KickTo::new(t, KickSpeed::Max).max_kicks(2).execute(w)
             }

@@ -104,7 +104,13 @@ impl Intercept {
         let cfg = self.config(w);
         let sp = &w.params().server;
         let me = w.me();
-        let i = intercept(sp, &w.self_mover(), ball.pos.value, ball.vel_or_zero(), &cfg)?;
+        let i = intercept(
+            sp,
+            &w.self_mover(),
+            ball.pos.value,
+            ball.vel_or_zero(),
+            &cfg,
+        )?;
         let first = if i.cycles == 0 {
             None
         } else if i.plan.turns > 0 {
@@ -128,7 +134,13 @@ impl Intercept {
 
     /// The dash towards `point`: full power, or the power that lands within reach of it
     /// when that is less.
-    fn dash_command(&self, w: &WorldState, point: Vec2, back: bool, cfg: &InterceptConfig) -> BodyCommand {
+    fn dash_command(
+        &self,
+        w: &WorldState,
+        point: Vec2,
+        back: bool,
+        cfg: &InterceptConfig,
+    ) -> BodyCommand {
         let me = w.me();
         let params = w.params();
         let sp = &params.server;
@@ -146,7 +158,9 @@ impl Intercept {
         } else {
             sp.max_dash_power
         };
-        let policy = self.stamina.unwrap_or_else(|| StaminaPolicy::urgent(params));
+        let policy = self
+            .stamina
+            .unwrap_or_else(|| StaminaPolicy::urgent(params));
         let power = dash_power_for_stamina(me, params, land.min(sp.max_dash_power), policy);
         BodyCommand::Dash { power, dir }
     }

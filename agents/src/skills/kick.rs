@@ -13,8 +13,8 @@
 //! outside my body, away from opponents), from which the final kick can reach it
 //! (CMUnited-99's and librcsc's multi-kick, with a small search instead of a table).
 
-use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
 use crate::world::geom::ClampF;
+use crate::world::geom::{Vec2, dir_deg, norm_deg, polar};
 use crate::world::motion::{ball_first_speed_for, kick_rate};
 use crate::world::{BodyCommand, Team, WorldState};
 
@@ -75,7 +75,8 @@ struct Ctx<'a> {
 impl Ctx<'_> {
     /// The largest velocity change one kick can give at `s` (the disc radius).
     fn accel_max(&self, s: &KickState) -> f64 {
-        (self.sp.maxpower * kick_rate(self.sp, self.t, s.ball - s.me, s.body)).min(self.sp.ball_accel_max)
+        (self.sp.maxpower * kick_rate(self.sp, self.t, s.ball - s.me, s.body))
+            .min(self.sp.ball_accel_max)
     }
 
     /// The wanted speed towards the target from ball position `b`.
@@ -286,7 +287,9 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
                 final_vel: v,
                 reachable_speed: speed,
             };
-            if (speed - wanted).abs() < 1e-6 || matches!(ctx.speed, KickSpeed::Max) && speed >= wanted - 0.05 {
+            if (speed - wanted).abs() < 1e-6
+                || matches!(ctx.speed, KickSpeed::Max) && speed >= wanted - 0.05
+            {
                 return Some(plan);
             }
             best_one = Some(plan);
@@ -299,11 +302,17 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
     let mut best: Option<(f64, KickPlan)> = None;
     let ring = ctx.ring(false);
     for rel in &ring {
-        let Some((cmd, s1, v1)) = ctx.reposition(s0, *rel) else { continue };
+        let Some((cmd, s1, v1)) = ctx.reposition(s0, *rel) else {
+            continue;
+        };
         let w1 = ctx.wanted(s1.ball);
-        let Some((lo, hi)) = ctx.one_kick_range(&s1) else { continue };
+        let Some((lo, hi)) = ctx.one_kick_range(&s1) else {
+            continue;
+        };
         let speed = w1.clampf(lo, hi);
-        let Some((_, vf)) = ctx.final_kick(&s1, speed) else { continue };
+        let Some((_, vf)) = ctx.final_kick(&s1, speed) else {
+            continue;
+        };
         // Prefer reaching the wanted speed, then the most comfortable final kick.
         let a = ctx.accel_max(&s1);
         let comfort = (vf - s1.vel).norm() / a.max(1e-9);
@@ -331,13 +340,21 @@ fn plan_from(ctx: &Ctx<'_>, s0: &KickState, max_kicks: u8) -> Option<KickPlan> {
     let mut best3: Option<(f64, KickPlan)> = None;
     let coarse = ctx.ring(true);
     for rel in &coarse {
-        let Some((cmd, s1, v1)) = ctx.reposition(s0, *rel) else { continue };
+        let Some((cmd, s1, v1)) = ctx.reposition(s0, *rel) else {
+            continue;
+        };
         for rel2 in &coarse {
-            let Some((_, s2, _)) = ctx.reposition(&s1, *rel2) else { continue };
+            let Some((_, s2, _)) = ctx.reposition(&s1, *rel2) else {
+                continue;
+            };
             let w2 = ctx.wanted(s2.ball);
-            let Some((lo, hi)) = ctx.one_kick_range(&s2) else { continue };
+            let Some((lo, hi)) = ctx.one_kick_range(&s2) else {
+                continue;
+            };
             let speed = w2.clampf(lo, hi);
-            let Some((_, vf)) = ctx.final_kick(&s2, speed) else { continue };
+            let Some((_, vf)) = ctx.final_kick(&s2, speed) else {
+                continue;
+            };
             let comfort = (vf - s2.vel).norm() / ctx.accel_max(&s2).max(1e-9);
             let score = (w2 - speed).abs() * 10.0 + comfort;
             if best3.as_ref().is_none_or(|(b, _)| score < *b) {
@@ -416,7 +433,8 @@ pub fn max_ball_speed(w: &WorldState, dir: f64) -> f64 {
     let me = w.me();
     let Some(ball) = w.ball() else { return 0.0 };
     let sp = &w.params().server;
-    let a = (sp.maxpower * kick_rate(sp, &me.ptype, ball.pos.value - me.pos, me.body)).min(sp.ball_accel_max);
+    let a = (sp.maxpower * kick_rate(sp, &me.ptype, ball.pos.value - me.pos, me.body))
+        .min(sp.ball_accel_max);
     let v = ball.vel_or_zero();
     let u = polar(1.0, dir);
     let along = v.dot(&u);

@@ -29,13 +29,13 @@ pub mod pass;
 pub mod shoot;
 
 pub use ball::{Clear, Dribble, HoldBall, KickOff};
-pub use pass::{Pass, PassTarget};
-pub use shoot::{Shoot, ShotTarget};
 pub use body::{GoTo, StaminaPolicy, TurnTo, dash_power_for_stamina};
 pub use goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
 pub use intercept::{Intercept, InterceptPlan};
 pub use kick::{KickPlan, KickSpeed, KickTo, StopBall};
 pub use neck::{NeckControl, NeckView, ScanField, SearchBall};
+pub use pass::{Pass, PassTarget};
+pub use shoot::{Shoot, ShotTarget};
 
 use crate::world::{BodyCommand, Commands, EffectorError, WorldState};
 
@@ -148,6 +148,20 @@ macro_rules! impl_skill {
     ($($t:ty),* $(,)?) => { $( impl Skill for $t { fn execute(&self, w: &WorldState) -> Outcome { <$t>::execute(self, w) } } )* };
 }
 impl_skill!(
-    TurnTo, GoTo, Intercept, KickTo, StopBall, Dribble, Shoot, Pass, Clear, HoldBall, KickOff,
-    GoaliePosition, Catch, GoalieMoveWithBall, GoalieKickOut, SearchBall,
+    TurnTo,
+    GoTo,
+    Intercept,
+    KickTo,
+    StopBall,
+    Dribble,
+    Shoot,
+    Pass,
+    Clear,
+    HoldBall,
+    KickOff,
+    GoaliePosition,
+    Catch,
+    GoalieMoveWithBall,
+    GoalieKickOut,
+    SearchBall,
 );

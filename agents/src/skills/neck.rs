@@ -9,8 +9,8 @@
 
 use bridge::types::ViewWidth;
 
-use crate::world::geom::{Vec2, dir_deg, norm_deg};
 use crate::world::geom::ClampF;
+use crate::world::geom::{Vec2, dir_deg, norm_deg};
 use crate::world::motion::{ball_step, kick_accel};
 use crate::world::{BodyCommand, Commands, EffectorError, WorldState};
 
@@ -124,7 +124,9 @@ impl NeckControl {
             ViewWidth::Normal => 60.0,
             ViewWidth::Wide => 90.0,
         } * (sp.visible_angle / 90.0);
-        let width = if width == ViewWidth::Narrow && rel.abs() > sp.maxneckang + half(ViewWidth::Narrow) - 5.0 {
+        let width = if width == ViewWidth::Narrow
+            && rel.abs() > sp.maxneckang + half(ViewWidth::Narrow) - 5.0
+        {
             ViewWidth::Normal
         } else {
             width
@@ -194,7 +196,8 @@ impl SearchBall {
             }
             None => 1.0,
         };
-        let moment = crate::world::motion::turn_moment_for(sp, &me.ptype, sign * sweep, me.vel.norm());
+        let moment =
+            crate::world::motion::turn_moment_for(sp, &me.ptype, sign * sweep, me.vel.norm());
         Outcome::act(BodyCommand::Turn { moment })
     }
 }

@@ -14,7 +14,13 @@ use super::{Outcome, Unable};
 pub fn lead_point(w: &WorldState, unum: u8, arrival: f64) -> Option<Vec2> {
     let from = w.ball()?.pos.value;
     let r = w.teammate(unum)?;
-    Some(lead_point_of(w, from, r.pos.value, r.vel_or_zero(), arrival))
+    Some(lead_point_of(
+        w,
+        from,
+        r.pos.value,
+        r.vel_or_zero(),
+        arrival,
+    ))
 }
 
 /// Where to pass to a receiver at `pos` moving with the (post-decay) velocity `vel`,
@@ -25,7 +31,11 @@ pub fn lead_point_of(w: &WorldState, from: Vec2, pos: Vec2, vel: Vec2, arrival: 
     let sp = &w.params().server;
     let decay = w.params().player_type(0).player_decay.max(0.05);
     let run = vel / decay;
-    let run = if run.norm() > 1.05 { run * (1.05 / run.norm()) } else { run };
+    let run = if run.norm() > 1.05 {
+        run * (1.05 / run.norm())
+    } else {
+        run
+    };
     let mut t = pos;
     for _ in 0..4 {
         let dist = (t - from).norm();
@@ -83,7 +93,13 @@ impl Pass {
             PassTarget::Point(p) => Some(p),
             PassTarget::Player(u) => {
                 let r: &PlayerState = w.teammate(u)?;
-                Some(lead_point_of(w, from, r.pos.value, r.vel_or_zero(), self.arrival_speed))
+                Some(lead_point_of(
+                    w,
+                    from,
+                    r.pos.value,
+                    r.vel_or_zero(),
+                    self.arrival_speed,
+                ))
             }
         }
     }
@@ -100,4 +116,3 @@ impl Pass {
             .execute(w)
     }
 }
-

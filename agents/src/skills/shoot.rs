@@ -1,7 +1,7 @@
 //! Shooting: the best point of their goal, at full speed.
 
-use crate::world::geom::{Vec2, angle_diff, dir_deg, v2};
 use crate::world::WorldState;
+use crate::world::geom::{Vec2, angle_diff, dir_deg, v2};
 
 use super::ball::kickable;
 use super::kick::{KickSpeed, KickTo};
@@ -45,7 +45,10 @@ pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
         // Ties: the corner (far from the centre) is harder for a goalie to reach.
         let score = score + 0.01 * y.abs();
         if best.is_none_or(|bt| score > bt.score_deg) {
-            best = Some(ShotTarget { point: t, score_deg: score });
+            best = Some(ShotTarget {
+                point: t,
+                score_deg: score,
+            });
         }
     }
     best
@@ -81,7 +84,8 @@ impl Shoot {
             .nearest_opponent_to(b)
             .is_some_and(|o| (o.pos.value - b).norm() < 2.5);
         let kicks = self.max_kicks.unwrap_or(if pressed { 1 } else { 2 });
-        KickTo::new(t.point, KickSpeed::Max).max_kicks(kicks).execute(w)
+        KickTo::new(t.point, KickSpeed::Max)
+            .max_kicks(kicks)
+            .execute(w)
     }
 }
-
