@@ -168,4 +168,3 @@ fn cycle_with_multi_kick(bencher: divan::Bencher) {
             (i, n)
         });
 }
-

@@ -11,10 +11,10 @@ use agents::skills::kick::{KickSpeed, KickTo};
 use agents::skills::{Intercept, NeckControl, SearchBall};
 use agents::world::geom::{Vec2, norm_deg, v2};
 use agents::world::{BodyCommand, Commands, Team, WorldConfig, WorldState};
+use bridge::ServerMessage;
 use bridge::params::{PlayerParams, ServerParams};
 use bridge::see::GlobalObject;
 use bridge::types::PlayMode;
-use bridge::ServerMessage;
 use server::net::sim_engine::SimEngine;
 use server::net::{Port, Session, SessionConfig};
 
@@ -37,23 +37,38 @@ fn decide(w: &WorldState, home: Vec2) -> Commands {
     let mut c = Commands::new();
     let g = w.game();
     let body = if g.play_mode == PlayMode::BeforeKickOff {
-        ((w.me().pos - w.from_ours(home)).norm() > 1.0 || w.me().pos_age.is_none())
-            .then(|| BodyCommand::Move { x: home.x, y: home.y })
+        ((w.me().pos - w.from_ours(home)).norm() > 1.0 || w.me().pos_age.is_none()).then(|| {
+            BodyCommand::Move {
+                x: home.x,
+                y: home.y,
+            }
+        })
     } else if g.can_move() {
         None
     } else if w.ball().is_none() {
         SearchBall::new().execute(w).body()
     } else if w.me().kickable {
-        KickTo::new(w.their_goal(), KickSpeed::Max).max_kicks(2).execute(w).body()
-    } else if w.interceptions().we_are_fastest() || w.me().goalie && w.interceptions().self_cycles.is_some_and(|n| n < 5) {
+        KickTo::new(w.their_goal(), KickSpeed::Max)
+            .max_kicks(2)
+            .execute(w)
+            .body()
+    } else if w.interceptions().we_are_fastest()
+        || w.me().goalie && w.interceptions().self_cycles.is_some_and(|n| n < 5)
+    {
         Intercept::new().execute(w).body()
     } else {
-        GoTo::new(w.from_ours(home)).tolerance(2.0).execute(w).body()
+        GoTo::new(w.from_ours(home))
+            .tolerance(2.0)
+            .execute(w)
+            .body()
     };
     if let Some(b) = body {
         c.set_body(b).expect("one body command");
     }
-    NeckControl::new().decide(w, &c).apply(&mut c).expect("neck");
+    NeckControl::new()
+        .decide(w, &c)
+        .apply(&mut c)
+        .expect("neck");
     c
 }
 
@@ -78,9 +93,15 @@ fn live_game_beliefs_match_the_truth() {
     let mut clients: Vec<Client> = Vec::new();
     for (t, team) in ["Alpha", "Beta"].into_iter().enumerate() {
         for (i, home) in homes.iter().enumerate() {
-            let addr: SocketAddr = format!("127.0.0.1:{}", 20000 + t * 10 + i).parse().expect("addr");
+            let addr: SocketAddr = format!("127.0.0.1:{}", 20000 + t * 10 + i)
+                .parse()
+                .expect("addr");
             let goalie = if i == 0 { " (goalie)" } else { "" };
-            s.handle(Port::Player, addr, format!("(init {team} (version 19){goalie})").as_bytes());
+            s.handle(
+                Port::Player,
+                addr,
+                format!("(init {team} (version 19){goalie})").as_bytes(),
+            );
             clients.push(Client {
                 addr,
                 port: None,
@@ -113,7 +134,9 @@ fn live_game_beliefs_match_the_truth() {
         }
         let mut replies: Vec<(Port, SocketAddr, Vec<u8>)> = Vec::new();
         for (from, to, data) in outgoing {
-            let Ok(d) = ServerMessage::decode(&data) else { continue };
+            let Ok(d) = ServerMessage::decode(&data) else {
+                continue;
+            };
             let msg = d.message;
             if to == trainer {
                 trainer_port = Some(from);
@@ -123,9 +146,14 @@ fn live_game_beliefs_match_the_truth() {
                         for o in &g.objects {
                             match o {
                                 GlobalObject::Player(p) => {
-                                    t.players.insert((p.team.to_string(), p.unum), (v2(p.pos.0, p.pos.1), p.body));
+                                    t.players.insert(
+                                        (p.team.to_string(), p.unum),
+                                        (v2(p.pos.0, p.pos.1), p.body),
+                                    );
                                 }
-                                GlobalObject::Ball { pos, vel } => t.ball = Some((v2(pos.0, pos.1), v2(vel.0, vel.1))),
+                                GlobalObject::Ball { pos, vel } => {
+                                    t.ball = Some((v2(pos.0, pos.1), v2(vel.0, vel.1)))
+                                }
                                 GlobalObject::Goal { .. } => {}
                             }
                         }
@@ -135,7 +163,9 @@ fn live_game_beliefs_match_the_truth() {
                 }
                 continue;
             }
-            let Some(c) = clients.iter_mut().find(|c| c.addr == to) else { continue };
+            let Some(c) = clients.iter_mut().find(|c| c.addr == to) else {
+                continue;
+            };
             c.port = Some(from);
             let w = c.world.as_mut().expect("world");
             w.handle_message(&msg);
@@ -214,29 +244,54 @@ fn live_game_beliefs_match_the_truth() {
     }
     println!(
         "live: self (see) median {:.3} p90 {:.3} max {:.3} over {}; dead reckoning median {:.3} p90 {:.3} over {}; body median {:.2} p90 {:.2}",
-        pct(&mut pos_seen, 0.5), pct(&mut pos_seen, 0.9), pct(&mut pos_seen, 1.0), pos_seen.len(),
-        pct(&mut pos_dr, 0.5), pct(&mut pos_dr, 0.9), pos_dr.len(),
-        pct(&mut body_err, 0.5), pct(&mut body_err, 0.9)
+        pct(&mut pos_seen, 0.5),
+        pct(&mut pos_seen, 0.9),
+        pct(&mut pos_seen, 1.0),
+        pos_seen.len(),
+        pct(&mut pos_dr, 0.5),
+        pct(&mut pos_dr, 0.9),
+        pos_dr.len(),
+        pct(&mut body_err, 0.5),
+        pct(&mut body_err, 0.9)
     );
     println!(
         "live: ball seen error/dist median {:.3} p90 {:.3}; velocity median {:.3} p90 {:.3} over {}; predicted (1-3 ticks) error/dist median {:.3} p90 {:.3}; players error/dist median {:.3} p90 {:.3} over {}; {kicks} kicks",
-        pct(&mut ball_rel, 0.5), pct(&mut ball_rel, 0.9),
-        pct(&mut ball_vel, 0.5), pct(&mut ball_vel, 0.9), ball_vel.len(),
-        pct(&mut ball_pred, 0.5), pct(&mut ball_pred, 0.9),
-        pct(&mut mates, 0.5), pct(&mut mates, 0.9), mates.len()
+        pct(&mut ball_rel, 0.5),
+        pct(&mut ball_rel, 0.9),
+        pct(&mut ball_vel, 0.5),
+        pct(&mut ball_vel, 0.9),
+        ball_vel.len(),
+        pct(&mut ball_pred, 0.5),
+        pct(&mut ball_pred, 0.9),
+        pct(&mut mates, 0.5),
+        pct(&mut mates, 0.9),
+        mates.len()
     );
-    println!("live: {thinks} decisions, ball known in {ball_known}, at most {max_tracks} player tracks");
+    println!(
+        "live: {thinks} decisions, ball known in {ball_known}, at most {max_tracks} player tracks"
+    );
     // Measured: self 0.042 / 0.095 m (median / p90) after a see, 0.032 / 0.065 between
     // sees; body 0.21 / 0.45 degree; ball 1.8 % of its distance, velocity 0.04 m/cycle;
     // players 2.8 % of their distance.
-    assert!(pos_seen.len() > 500 && pos_dr.len() > 200, "{} {}", pos_seen.len(), pos_dr.len());
+    assert!(
+        pos_seen.len() > 500 && pos_dr.len() > 200,
+        "{} {}",
+        pos_seen.len(),
+        pos_dr.len()
+    );
     assert!(pct(&mut pos_seen, 0.5) < 0.1 && pct(&mut pos_seen, 0.9) < 0.2);
     assert!(pct(&mut pos_dr, 0.5) < 0.1 && pct(&mut pos_dr, 0.9) < 0.2);
     assert!(pct(&mut body_err, 0.5) < 0.5 && pct(&mut body_err, 0.9) < 1.0);
     assert!(pct(&mut ball_rel, 0.5) < 0.03);
     assert!(pct(&mut ball_vel, 0.5) < 0.06);
     assert!(pct(&mut mates, 0.5) < 0.04);
-    assert!(ball_known * 10 >= thinks * 9, "ball known in {ball_known} of {thinks}");
-    assert!(max_tracks <= 5 + 2, "{max_tracks} tracks for 5 other players");
+    assert!(
+        ball_known * 10 >= thinks * 9,
+        "ball known in {ball_known} of {thinks}"
+    );
+    assert!(
+        max_tracks <= 5 + 2,
+        "{max_tracks} tracks for 5 other players"
+    );
     assert!(kicks > 5, "{kicks} kicks: the skills play");
 }
