@@ -57,14 +57,17 @@ fn player_handshake_versions_and_team_rules() {
     assert_eq!(r[0].1, "(init l 2 before_kick_off)");
     assert!(!r[1].1.contains("dist_noise_rate"));
     assert!(r.iter().all(|m| m.1 != "(ok synch_see)"));
-    // Versions above 19 are served as 19; below 15 are refused.
-    let r = init(&mut s, 5002, "(init Alpha (version 21))");
+    // Versions without a sender are refused as rcssserver does.
+    for v in ["21", "7"] {
+        let r = init(&mut s, 5002, &format!("(init Alpha (version {v}))"));
+        assert_eq!(r[0].1, "(error no_more_player_or_goalie_or_illegal_client_version)");
+    }
+    let r = init(&mut s, 5003, "(init Alpha (version 19.5))");
     assert_eq!(r[0].1, "(init l 3 before_kick_off)");
-    assert!(r[1].1.contains("dist_noise_rate"));
-    let r = init(&mut s, 5003, "(init Alpha (version 7))");
-    assert_eq!(r[0].1, "(error illegal_command_form)");
     // Team names: 15 characters of [A-Za-z0-9_-] at most.
     let r = init(&mut s, 5004, "(init ThisNameIsFarTooLong (version 19))");
+    assert_eq!(r[0].1, "(error illegal_teamname_or_too_long_teamname)");
+    let r = init(&mut s, 5004, "(init *Alpha (version 19))");
     assert_eq!(r[0].1, "(error illegal_teamname)");
     // A second goalie, and a third team.
     init(&mut s, 5005, "(init Alpha (version 19) (goalie))");

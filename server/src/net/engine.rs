@@ -55,6 +55,8 @@ pub trait Engine: Send {
     fn add_player(&mut self, team: &str, version: u32, goalie: bool) -> Result<(Side, u8), String>;
     fn reconnect_player(&mut self, team: &str, unum: u8) -> Result<(Side, u8), String>;
     fn disconnect_player(&mut self, side: Side, unum: u8);
+    /// The protocol version a player joined with (for a reconnect).
+    fn player_version(&self, side: Side, unum: u8) -> Option<u32>;
     /// A player command; the reply rcssserver sends, if any.
     fn player_command(
         &mut self,

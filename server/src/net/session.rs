@@ -425,12 +425,13 @@ impl<E: Engine> Session<E> {
         self.clients.len() - 1
     }
 
+    /// The protocol version of an init (rcssserver's default is 3), if served.
     fn version_of(v: Option<f64>) -> Option<u32> {
         let v = v.unwrap_or(3.0);
-        if !v.is_finite() || v < f64::from(MIN_VERSION) {
+        if !v.is_finite() || v < f64::from(MIN_VERSION) || v >= f64::from(MAX_VERSION + 1) {
             return None;
         }
-        Some((v.floor() as u32).min(MAX_VERSION))
+        Some(v.floor() as u32)
     }
 
     fn handshake(&mut self, port: Port, from: SocketAddr, data: &[u8]) {
@@ -446,22 +447,22 @@ impl<E: Engine> Session<E> {
                         version,
                         goalie,
                     }) => {
+                        if let Err(code) = check_team_name(team) {
+                            self.send_unbound(port, from, &ServerMessage::Error(Code::new(code)));
+                            return;
+                        }
+                        // rcssserver finds no sender for a version it does not know
+                        // (`Player::setSenders`); here only 15..=19 have formats.
                         let Some(ver) = Self::version_of(*version) else {
                             self.send_unbound(
                                 port,
                                 from,
-                                &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)),
+                                &ServerMessage::Error(Code::new(
+                                    "no_more_player_or_goalie_or_illegal_client_version",
+                                )),
                             );
                             return;
                         };
-                        if !valid_team_name(team) {
-                            self.send_unbound(
-                                port,
-                                from,
-                                &ServerMessage::Error(Code::new("illegal_teamname")),
-                            );
-                            return;
-                        }
                         match self.engine.add_player(team, ver, *goalie) {
                             Ok((side, unum)) => {
                                 let i = self.new_client(Kind::Player { side, unum }, from, ver);
@@ -490,8 +491,12 @@ impl<E: Engine> Session<E> {
                     Some(PlayerCommand::Reconnect { team, unum }) => {
                         match self.engine.reconnect_player(team, *unum) {
                             Ok((side, unum)) => {
-                                let i =
-                                    self.new_client(Kind::Player { side, unum }, from, MAX_VERSION);
+                                let ver = self
+                                    .engine
+                                    .player_version(side, unum)
+                                    .unwrap_or(MAX_VERSION)
+                                    .clamp(MIN_VERSION, MAX_VERSION);
+                                let i = self.new_client(Kind::Player { side, unum }, from, ver);
                                 let pm = self.engine.play_mode();
                                 self.send(
                                     i,
@@ -501,12 +506,12 @@ impl<E: Engine> Session<E> {
                                     },
                                 );
                                 self.send_params(i);
-                                self.clients[i].synch_see = true;
+                                self.clients[i].synch_see = ver >= 18;
                             }
-                            Err(_) => self.send_unbound(
+                            Err(code) => self.send_unbound(
                                 port,
                                 from,
-                                &ServerMessage::Error(Code::new(Code::RECONNECT)),
+                                &ServerMessage::Error(Code::new(&code)),
                             ),
                         }
                     }
@@ -1575,13 +1580,20 @@ impl<E: Engine> Session<E> {
     }
 }
 
-/// rcssserver's team-name rule: 1 to 15 characters of `[A-Za-z0-9_-]`.
-pub fn valid_team_name(name: &str) -> bool {
-    !name.is_empty()
-        && name.len() <= 15
-        && name
-            .bytes()
-            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+/// rcssserver's team-name rule (`Stadium::initPlayer`, `sscanf(" ( init %15[-_a-zA-Z0-9]
+/// %n ")`): a name that does not start with one of those characters is
+/// `illegal_teamname`; one longer than 15 or with another character after a valid
+/// start is `illegal_teamname_or_too_long_teamname`.
+pub fn check_team_name(name: &str) -> Result<(), &'static str> {
+    let ok = |b: u8| b.is_ascii_alphanumeric() || b == b'_' || b == b'-';
+    match name.bytes().next() {
+        Some(b) if ok(b) => {}
+        _ => return Err("illegal_teamname"),
+    }
+    if name.len() > 15 || !name.bytes().all(ok) {
+        return Err("illegal_teamname_or_too_long_teamname");
+    }
+    Ok(())
 }
 
 /// A team graphic tile: an 8x8 XPM (`"8 8 NCOLORS 1"`, the colours, 8 rows of 8).

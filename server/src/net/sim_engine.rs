@@ -94,6 +94,12 @@ impl Engine for SimEngine {
         Ok((p.side, p.unum))
     }
 
+    fn player_version(&self, side: Side, unum: u8) -> Option<u32> {
+        let id = self.world.find_player(side, unum)?;
+        let v = self.world.player(id)?.version;
+        (v.is_finite() && v >= 0.0).then(|| v.floor() as u32)
+    }
+
     fn disconnect_player(&mut self, side: Side, unum: u8) {
         if let Some(id) = self.world.find_player(side, unum) {
             self.world.disconnect_player(id);
