@@ -9,6 +9,31 @@
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
 
+//! Embedding the server in-process (free ports, synch mode, stop when done):
+//!
+//! ```no_run
+//! use bridge::params::ServerParams;
+//! use server::net::{Server, ServerConfig};
+//!
+//! # async fn demo() -> std::io::Result<()> {
+//! let sp = ServerParams {
+//!     synch_mode: true,
+//!     auto_mode: true,
+//!     port: 0,
+//!     coach_port: 0,
+//!     olcoach_port: 0,
+//!     ..ServerParams::default()
+//! };
+//! let server = Server::bind(ServerConfig { server: sp, seed: 7, ..ServerConfig::default() }).await?;
+//! let (player_port, trainer_port, coach_port) = server.ports();
+//! // ... clients send `(init TEAM (version 19))` to 127.0.0.1:player_port ...
+//! let result = server.run_until_end().await; // or `server.stop().await`
+//! println!("{}", result.result_line());
+//! # let _ = (player_port, trainer_port, coach_port);
+//! # Ok(())
+//! # }
+//! ```
+
 pub mod bench;
 pub mod engine;
 pub mod server;
