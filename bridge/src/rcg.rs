@@ -175,14 +175,27 @@ pub enum Record {
     PlayerType(Box<PlayerType>),
     Show(Box<Show>),
     /// `(playmode T MODE)`.
-    PlayMode { time: u32, mode: PlayMode },
+    PlayMode {
+        time: u32,
+        mode: PlayMode,
+    },
     /// `(team T L R SL SR [...])`.
-    Team { time: u32, team: TeamInfo },
+    Team {
+        time: u32,
+        team: TeamInfo,
+    },
     /// `(msg T BOARD "text")`.
-    Msg { time: u32, board: i32, text: String },
+    Msg {
+        time: u32,
+        board: i32,
+        text: String,
+    },
     /// `(draw T ...)`, the old monitor drawing commands (`circle`, `line`, `point`),
     /// kept as their text after the time.
-    Draw { time: u32, body: String },
+    Draw {
+        time: u32,
+        body: String,
+    },
 }
 
 /// A parameter line: the typed set, plus `(key value)` pairs this version does not
@@ -285,8 +298,7 @@ impl<'a> Cur<'a> {
     fn token(&mut self) -> &'a [u8] {
         self.ws();
         let start = self.pos;
-        while self.pos < self.s.len() && !matches!(self.s[self.pos], b' ' | b'\t' | b'(' | b')')
-        {
+        while self.pos < self.s.len() && !matches!(self.s[self.pos], b' ' | b'\t' | b'(' | b')') {
             self.pos += 1;
         }
         &self.s[start..self.pos]
@@ -523,7 +535,12 @@ fn show(c: &mut Cur) -> LineResult<Show> {
                         match c.need("`pm`, `tm` or an object")? {
                             b"pm" => s.play_mode = Some(c.u32("the play mode number")?),
                             b"tm" => s.team = Some(team_info(c)?),
-                            _ => return Err((at, RcgErrorKind::Expected("`pm`, `tm` or an object"))),
+                            _ => {
+                                return Err((
+                                    at,
+                                    RcgErrorKind::Expected("`pm`, `tm` or an object"),
+                                ));
+                            }
                         }
                         c.expect("`)`", b")")?;
                     }

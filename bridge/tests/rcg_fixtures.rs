@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use bridge::rcg::{self, Record, RcgErrorKind};
+use bridge::rcg::{self, RcgErrorKind, Record};
 use bridge::types::{PlayMode, Side};
 
 fn fixtures() -> PathBuf {
@@ -29,12 +29,20 @@ fn gunzip(bytes: &[u8]) -> Vec<u8> {
 /// Every line decodes, and encodes back to the same bytes.
 fn round_trip(name: &str, text: &[u8]) -> Vec<Record> {
     let parsed = rcg::decode(text);
-    assert!(parsed.errors.is_empty(), "{name}: {:?}", parsed.errors.first());
+    assert!(
+        parsed.errors.is_empty(),
+        "{name}: {:?}",
+        parsed.errors.first()
+    );
     let lines: Vec<&[u8]> = text
         .split(|&b| b == b'\n')
         .filter(|l| !l.is_empty())
         .collect();
-    assert_eq!(parsed.records.len(), lines.len(), "{name}: one record per line");
+    assert_eq!(
+        parsed.records.len(),
+        lines.len(),
+        "{name}: one record per line"
+    );
     for (i, (r, line)) in parsed.records.iter().zip(&lines).enumerate() {
         let mut out = Vec::new();
         r.encode(&mut out);
@@ -76,7 +84,10 @@ fn goalie_rcg_round_trips_byte_for_byte() {
     assert_eq!(s.time, 1);
     assert_eq!(s.players.len(), 22);
     let g = &s.players[0];
-    assert_eq!((g.side, g.unum, g.state, g.x, g.y), (Side::Left, 1, 0x9, -50.0, 0.0));
+    assert_eq!(
+        (g.side, g.unum, g.state, g.x, g.y),
+        (Side::Left, 1, 0x9, -50.0, 0.0)
+    );
     assert!(g.goalie() && g.enabled());
     assert!(!s.players[1].enabled());
     assert_eq!(g.view_width, 120.0);
@@ -85,7 +96,9 @@ fn goalie_rcg_round_trips_byte_for_byte() {
     assert_eq!((st.stamina, st.capacity), (8000.0, Some(130600.0)));
     assert_eq!(g.counts.len(), 12);
     // The typed parameters are the ones that were in force.
-    let Record::ServerParam(sp) = &recs[1] else { panic!() };
+    let Record::ServerParam(sp) = &recs[1] else {
+        panic!()
+    };
     assert!(sp.unknown.is_empty());
     assert!(sp.params.coach_w_referee);
     assert_eq!(sp.params.game_log_version, 6);
@@ -106,7 +119,10 @@ fn short_game_gz_round_trips_and_decodes_compressed() {
     assert_eq!((last.team.score_l, last.team.score_r), (1, 0));
     assert_eq!(last.team.left.as_deref(), Some("Alpha"));
     assert!(last.msgs.iter().any(|m| m.starts_with("(result ")));
-    let goal = frames.iter().position(|f| f.play_mode == PlayMode::AfterGoalL).unwrap();
+    let goal = frames
+        .iter()
+        .position(|f| f.play_mode == PlayMode::AfterGoalL)
+        .unwrap();
     assert_eq!(frames[goal].show.time, 63);
     assert_eq!(frames[goal].team.score_l, 1);
 }
@@ -116,7 +132,10 @@ fn physics_logs_round_trip() {
     for name in ["ball_free", "collision", "dash", "kick", "turn"] {
         let text = read(&format!("rcssserver-physics/{name}.rcg.txt"));
         let recs = round_trip(name, &text);
-        assert!(recs.iter().filter(|r| r.kind() == "show").count() > 50, "{name}");
+        assert!(
+            recs.iter().filter(|r| r.kind() == "show").count() > 50,
+            "{name}"
+        );
     }
 }
 
@@ -125,7 +144,12 @@ fn truncated_log_keeps_what_came_before() {
     let text = read("rcssserver/goalie.rcg");
     // Cut in the middle of the 40th line.
     let starts: Vec<usize> = std::iter::once(0)
-        .chain(text.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i + 1))
+        .chain(
+            text.iter()
+                .enumerate()
+                .filter(|(_, b)| **b == b'\n')
+                .map(|(i, _)| i + 1),
+        )
         .collect();
     let cut = starts[39] + 700;
     let parsed = rcg::decode(&text[..cut]);
@@ -158,7 +182,10 @@ fn corrupt_lines_are_named_and_skipped() {
     let at: Vec<usize> = parsed.errors.iter().map(|e| e.line).collect();
     assert_eq!(at, [31, 32, 33]);
     assert!(matches!(parsed.errors[0].kind, RcgErrorKind::BadValue(_)));
-    assert_eq!(parsed.errors[1].kind, RcgErrorKind::UnknownKind("bogus".into()));
+    assert_eq!(
+        parsed.errors[1].kind,
+        RcgErrorKind::UnknownKind("bogus".into())
+    );
     assert!(parsed.errors[0].snippet.contains('x'));
     assert_eq!(parsed.records.len(), lines.len() - 3);
 
@@ -173,9 +200,15 @@ fn monitor_show_lines_with_pm_and_tm() {
     let line = b"(show 12 (pm 2) (tm Alpha null 1 0) ((b) 1.5 -2 0 0) ((l 1) 0 0x9 -50 0 0 0 45 0 (v h 120) (fp 0 0) (s 8000 1 1 130600) (f r 3) (c 0 0 0 0 1 0 0 0 0 0 0 0)))";
     let r = rcg::decode_line(line).unwrap().unwrap();
     let Record::Show(s) = &r else { panic!() };
-    assert_eq!(s.play_mode.and_then(rcg::play_mode_of_number), Some(PlayMode::TimeOver));
+    assert_eq!(
+        s.play_mode.and_then(rcg::play_mode_of_number),
+        Some(PlayMode::TimeOver)
+    );
     let t = s.team.as_ref().unwrap();
-    assert_eq!((t.left.as_deref(), t.right.as_deref()), (Some("Alpha"), None));
+    assert_eq!(
+        (t.left.as_deref(), t.right.as_deref()),
+        (Some("Alpha"), None)
+    );
     assert_eq!(s.players[0].focus, Some((Side::Right, 3)));
     let mut out = Vec::new();
     r.encode(&mut out);

@@ -21,11 +21,18 @@ fn check(line: &[u8]) {
         let mut once = Vec::new();
         r.encode(&mut once);
         let Ok(Some(again)) = rcg::decode_line(&once) else {
-            panic!("own encoding does not decode: {}", String::from_utf8_lossy(&once));
+            panic!(
+                "own encoding does not decode: {}",
+                String::from_utf8_lossy(&once)
+            );
         };
         let mut twice = Vec::new();
         again.encode(&mut twice);
-        assert!(once == twice, "not a fixed point: {}", String::from_utf8_lossy(&once));
+        assert!(
+            once == twice,
+            "not a fixed point: {}",
+            String::from_utf8_lossy(&once)
+        );
     }
 }
 
