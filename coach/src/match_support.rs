@@ -51,6 +51,9 @@ pub struct MatchCoachSpec {
     pub state_file: Option<PathBuf>,
     /// Verbosity passed to the child (`-v` count).
     pub verbose: u8,
+    /// The `lockerroom` executable; `None` means this process's own (the match command
+    /// re-invokes itself, as for the players).
+    pub exe: Option<PathBuf>,
 }
 
 impl MatchCoachSpec {
@@ -105,8 +108,11 @@ async fn spawn(
     spec: &MatchCoachSpec,
     connected: Arc<tokio::sync::Notify>,
 ) -> Result<Child, CoachError> {
-    let exe = std::env::current_exe()
-        .map_err(|e| CoachError::Process(format!("finding the executable: {e}")))?;
+    let exe = match &spec.exe {
+        Some(e) => e.clone(),
+        None => std::env::current_exe()
+            .map_err(|e| CoachError::Process(format!("finding the executable: {e}")))?,
+    };
     let mut child = Command::new(exe)
         .args(spec.args())
         .env(bus::auth::DEFAULT_KEY_ENV, &spec.team_key)
@@ -337,6 +343,7 @@ mod tests {
             shaping_args: vec!["--shaping".into(), "lossy".into()],
             state_file: Some("logs/coach-Alpha.json".into()),
             verbose: 1,
+            exe: None,
         };
         let a = spec.args().join(" ");
         assert_eq!(

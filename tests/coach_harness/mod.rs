@@ -295,6 +295,9 @@ pub struct Options {
     /// Players for the other side (0: Alpha alone).
     pub opponents: u8,
     pub start_coach: bool,
+    /// Start the coach through `coach::match_support` instead (as the match command
+    /// does), with this second-half agreement.
+    pub match_coach: Option<Option<String>>,
 }
 
 impl Default for Options {
@@ -310,6 +313,7 @@ impl Default for Options {
             trainer: false,
             opponents: 11,
             start_coach: true,
+            match_coach: None,
         }
     }
 }
@@ -329,6 +333,7 @@ pub struct Game {
     pub players: Vec<Proc>,
     pub opponents: Vec<Proc>,
     pub coach: Option<Proc>,
+    pub match_coach: Option<coach::match_support::MatchCoach>,
     pub seen: Arc<Mutex<Vec<Seen>>>,
     pub trainer_log: Arc<Mutex<TrainerLog>>,
     pub trainer_tx: Option<tokio::sync::mpsc::UnboundedSender<TrainerOrder>>,
@@ -435,6 +440,26 @@ impl Game {
             c
         });
 
+        let match_coach = o.match_coach.as_ref().map(|second| {
+            let spec = coach::match_support::MatchCoachSpec {
+                team: TEAM.into(),
+                host: "127.0.0.1".into(),
+                olcoach_port: ports.2,
+                trainer_port: None,
+                agreement: Some(o.agreement.clone().into()),
+                second_half: second.clone().map(Into::into),
+                bus_endpoint: Some(endpoint.clone()),
+                team_key: key.clone(),
+                comms: "bus".into(),
+                shaping_args: o.shaping.clone(),
+                state_file: Some(dir.join("match-coach.json")),
+                verbose: 0,
+                exe: Some(EXE.into()),
+            };
+            rt.block_on(coach::match_support::MatchCoach::start(spec))
+                .unwrap_or_else(|e| panic!("match coach: {e}"))
+        });
+
         let mut players = Vec::new();
         for unum in 1..=11u8 {
             let mut a: Vec<String> = vec![
@@ -466,6 +491,14 @@ impl Game {
                 && let Some(c) = &coach
             {
                 c.expect_line("COACH CONNECTED", Duration::from_secs(20));
+            }
+            if unum == 1
+                && let Some(mc) = &match_coach
+            {
+                assert!(
+                    rt.block_on(mc.wait_connected(Duration::from_secs(20))),
+                    "the match coach did not connect"
+                );
             }
         }
         let mut opponents = Vec::new();
@@ -510,6 +543,7 @@ impl Game {
             players,
             opponents,
             coach,
+            match_coach,
             seen,
             trainer_log,
             trainer_tx,
@@ -653,6 +687,9 @@ impl Game {
 impl Drop for Game {
     fn drop(&mut self) {
         self.coach.take();
+        if let Some(mc) = self.match_coach.take() {
+            let _ = self.rt.block_on(mc.finish(Duration::ZERO));
+        }
         self.players.clear();
         self.opponents.clear();
         if let Some(r) = self.router.take() {
