@@ -24,6 +24,8 @@ fn main() {
             .finish();
         tracing::subscriber::set_global_default(sub).expect("subscriber");
     }
-    let report = rt.block_on(server::net::bench::run(cycles, 1)).expect("bench");
+    let report = rt
+        .block_on(server::net::bench::run(cycles, 1))
+        .expect("bench");
     println!("logging {}: {report}", if trace { "on" } else { "off" });
 }

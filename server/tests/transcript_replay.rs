@@ -20,7 +20,10 @@ use bridge::params::ServerParams;
 use bridge::transcript::{Direction, parse};
 use server::net::{Server, ServerConfig};
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/fixtures/rcssserver");
+const DIR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../shared/fixtures/rcssserver"
+);
 
 fn start(extra: &[&str]) -> (tokio::runtime::Runtime, Server) {
     let mut sp = ServerParams::default();
@@ -37,7 +40,10 @@ fn start(extra: &[&str]) -> (tokio::runtime::Runtime, Server) {
     {
         sp.apply_assignment(&mut pp, a).unwrap();
     }
-    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap();
     let server = rt
         .block_on(Server::bind(ServerConfig {
             server: sp,
@@ -193,7 +199,10 @@ fn load(file: &str) -> (Vec<u8>, u16, Vec<Segment>, Received) {
         }
     }
     if !cur.is_empty() {
-        segments.push(Segment { cmds: cur, done: false });
+        segments.push(Segment {
+            cmds: cur,
+            done: false,
+        });
     }
     (init, port, segments, expected)
 }
@@ -260,11 +269,15 @@ impl Client {
 
     /// Read what is there without waiting for a think.
     fn drain(&mut self) {
-        self.sock.set_read_timeout(Some(Duration::from_millis(30))).unwrap();
+        self.sock
+            .set_read_timeout(Some(Duration::from_millis(30)))
+            .unwrap();
         while let Some(m) = self.recv() {
             self.got.push(m);
         }
-        self.sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+        self.sock
+            .set_read_timeout(Some(Duration::from_secs(3)))
+            .unwrap();
     }
 }
 
@@ -295,11 +308,21 @@ fn replay_to_end(
                 let kick = !init.contains("goalie");
                 let segs = (0..2000)
                     .map(|_| Segment {
-                        cmds: if kick { vec![(b"(kick 20 0)".to_vec(), false)] } else { Vec::new() },
+                        cmds: if kick {
+                            vec![(b"(kick 20 0)".to_vec(), false)]
+                        } else {
+                            Vec::new()
+                        },
                         done: true,
                     })
                     .collect();
-                (init.to_string(), init.as_bytes().to_vec(), 6000, segs, Received::default())
+                (
+                    init.to_string(),
+                    init.as_bytes().to_vec(),
+                    6000,
+                    segs,
+                    Received::default(),
+                )
             }
         };
         let sock = UdpSocket::bind("127.0.0.1:0").unwrap();
@@ -311,7 +334,8 @@ fn replay_to_end(
         };
         let mut d = init.clone();
         d.push(0);
-        sock.send_to(&d, SocketAddr::from(([127, 0, 0, 1], to))).unwrap();
+        sock.send_to(&d, SocketAddr::from(([127, 0, 0, 1], to)))
+            .unwrap();
         let mut buf = vec![0u8; 65536];
         let (n, from) = sock.recv_from(&mut buf).expect("init reply");
         sock.connect(from).unwrap();
@@ -338,7 +362,11 @@ fn replay_to_end(
         clients.push(c);
     }
     for _round in 0..3000 {
-        if clients.iter().filter(|c| c.name.ends_with(".txt")).all(|c| c.finished) {
+        if clients
+            .iter()
+            .filter(|c| c.name.ends_with(".txt"))
+            .all(|c| c.finished)
+        {
             break;
         }
         round(&mut clients);
@@ -348,7 +376,9 @@ fn replay_to_end(
         let handle = std::thread::spawn(move || rt.block_on(server.run_until_end()));
         while !handle.is_finished() {
             for c in clients.iter_mut().filter(|c| c.think_mode) {
-                c.sock.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+                c.sock
+                    .set_read_timeout(Some(Duration::from_millis(20)))
+                    .unwrap();
                 while let Some(m) = c.recv() {
                     let think = m == b"(think)";
                     c.got.push(m);
@@ -388,10 +418,14 @@ fn round(clients: &mut [Client]) {
             // the next round.
             let fresh = c.got.windows.is_empty();
             if fresh {
-                c.sock.set_read_timeout(Some(Duration::from_millis(200))).unwrap();
+                c.sock
+                    .set_read_timeout(Some(Duration::from_millis(200)))
+                    .unwrap();
             }
             let ok = c.wait_think();
-            c.sock.set_read_timeout(Some(Duration::from_secs(3))).unwrap();
+            c.sock
+                .set_read_timeout(Some(Duration::from_secs(3)))
+                .unwrap();
             if !ok && fresh {
                 skip[k] = true;
             } else if !ok {
@@ -436,7 +470,10 @@ fn round(clients: &mut [Client]) {
 }
 
 fn check_handshake(name: &str, got: &Received, expected: &Received) {
-    assert_eq!(got.handshake[0], expected.handshake[0], "{name}: init reply");
+    assert_eq!(
+        got.handshake[0], expected.handshake[0],
+        "{name}: init reply"
+    );
     for k in 1..3 {
         assert_eq!(
             param_keys(&got.handshake[k]),
@@ -466,7 +503,11 @@ fn same_kinds_but(name: &str, got: &Received, exp: &Received, but: &[&str]) {
     let n = got.windows.len().min(exp.windows.len()).saturating_sub(1);
     let keep = |v: Vec<Vec<String>>| {
         v.into_iter()
-            .map(|w| w.into_iter().filter(|k| !but.contains(&k.as_str())).collect::<Vec<_>>())
+            .map(|w| {
+                w.into_iter()
+                    .filter(|k| !but.contains(&k.as_str()))
+                    .collect::<Vec<_>>()
+            })
             .collect::<Vec<_>>()
     };
     let (gk, ek) = (keep(got.kinds(n)), keep(exp.kinds(n)));
@@ -475,18 +516,26 @@ fn same_kinds_but(name: &str, got: &Received, exp: &Received, but: &[&str]) {
         .zip(&ek)
         .enumerate()
         .filter(|(_, (a, b))| a != b)
-        .map(|(k, (a, b))| {
-            format!("window {k}: ours {a:?} theirs {b:?}")
-        })
+        .map(|(k, (a, b))| format!("window {k}: ours {a:?} theirs {b:?}"))
         .collect();
-    assert!(bad.is_empty(), "{name}: {} windows differ:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{name}: {} windows differ:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
 }
 
 /// Until the first noisy command (`turn`, `dash`, `kick`), a player's percepts are
 /// deterministic: `sense_body` must be byte-identical, and every `see` must list the
 /// same objects at the same distances and directions (change values are compared where
 /// both have them; between 20 and 40 m their presence is random).
-fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: std::ops::Range<usize>) {
+fn same_bytes_until_noise(
+    name: &str,
+    got: &Received,
+    exp: &Received,
+    windows: std::ops::Range<usize>,
+) {
     let see = |m: &[u8]| match bridge::ServerMessage::decode(m).map(|d| d.message) {
         Ok(bridge::ServerMessage::See(s)) => Some(s),
         _ => None,
@@ -512,8 +561,13 @@ fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: s
         for (x, y) in sa.iter().zip(&sb) {
             sees += 1;
             assert_eq!(x.time, y.time);
-            let names = |s: &bridge::See| s.objects.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
-            assert_eq!(names(x), names(y), "{name}: objects of the see in window {k}");
+            let names =
+                |s: &bridge::See| s.objects.iter().map(|o| o.name.clone()).collect::<Vec<_>>();
+            assert_eq!(
+                names(x),
+                names(y),
+                "{name}: objects of the see in window {k}"
+            );
             for (o, p) in x.objects.iter().zip(&y.objects) {
                 assert_eq!(
                     (o.dist.map(g6), g6(o.dir)),
@@ -522,7 +576,12 @@ fn same_bytes_until_noise(name: &str, got: &Received, exp: &Received, windows: s
                     o.name
                 );
                 if let (Some(c), Some(d)) = (o.change, p.change) {
-                    assert_eq!((g6(c.0), g6(c.1)), (g6(d.0), g6(d.1)), "{name}: {:?}", o.name);
+                    assert_eq!(
+                        (g6(c.0), g6(c.1)),
+                        (g6(d.0), g6(d.1)),
+                        "{name}: {:?}",
+                        o.name
+                    );
                 }
             }
         }
@@ -555,7 +614,10 @@ fn p19_player_and_trainer() {
     }
     let (_, got, exp) = &runs[0];
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
-    assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+    assert_eq!(
+        got.count_in(190, b"(sense_body "),
+        exp.count_in(190, b"(sense_body ")
+    );
     assert_eq!(got.count_in(190, b"(hear "), exp.count_in(190, b"(hear "));
     for (name, got, exp) in &runs {
         same_kinds(name, got, exp);
@@ -580,7 +642,10 @@ fn p15_player_and_trainer() {
     // rcssserver's quarter-step visual timing for a v15 player without synch_see,
     // through wide/narrow/normal changes and the switch to synch_see.
     assert_eq!(got.count_in(40, b"(see "), exp.count_in(40, b"(see "));
-    assert_eq!(got.count_in(190, b"(sense_body "), exp.count_in(190, b"(sense_body "));
+    assert_eq!(
+        got.count_in(190, b"(sense_body "),
+        exp.count_in(190, b"(sense_body ")
+    );
     same_bytes_until_noise(name, got, exp, 0..3);
     // Hear and change_player_type come from the trainer, replayed from p19's run.
     same_kinds_but(name, got, exp, &["hear", "change_player_type"]);
@@ -594,7 +659,10 @@ fn compression_player() {
     let (name, got, exp) = &runs[0];
     check_handshake(name, got, exp);
     assert_eq!(got.replies(), exp.replies());
-    assert_eq!(got.count_in(200, b"(sense_body "), exp.count_in(200, b"(sense_body "));
+    assert_eq!(
+        got.count_in(200, b"(sense_body "),
+        exp.count_in(200, b"(sense_body ")
+    );
     same_kinds(name, got, exp);
     same_bytes_until_noise(name, got, exp, 0..1);
 }
@@ -602,7 +670,11 @@ fn compression_player() {
 #[test]
 fn goalie_run() {
     let runs = replay(
-        &[Ok("goalie.goalie.txt"), Ok("goalie.beta_player.txt"), Ok("goalie.trainer.txt")],
+        &[
+            Ok("goalie.goalie.txt"),
+            Ok("goalie.beta_player.txt"),
+            Ok("goalie.trainer.txt"),
+        ],
         &["server::coach_w_referee=true"],
     );
     report(&runs);
@@ -615,9 +687,17 @@ fn goalie_run() {
         let theirs = exp.hears();
         let mut it = theirs.iter();
         for h in got.hears() {
-            assert!(it.any(|t| *t == h), "{name}: unexpected {h}; ours {:?} theirs {theirs:?}", got.hears());
+            assert!(
+                it.any(|t| *t == h),
+                "{name}: unexpected {h}; ours {:?} theirs {theirs:?}",
+                got.hears()
+            );
         }
-        assert!(got.hears().len() + 3 >= theirs.len(), "{name}: {:?}", got.hears());
+        assert!(
+            got.hears().len() + 3 >= theirs.len(),
+            "{name}: {:?}",
+            got.hears()
+        );
     }
 }
 
@@ -673,14 +753,25 @@ fn short_game_in_auto_mode_ends_by_itself() {
     report(&runs);
     assert!(result.game_over, "{result:?}");
     assert_eq!(result.cycles, 200);
-    assert!(result.result_line().starts_with("RESULT left=Alpha right=Beta score="));
+    assert!(
+        result
+            .result_line()
+            .starts_with("RESULT left=Alpha right=Beta score=")
+    );
     for (name, got, exp) in &runs {
         check_handshake(name, got, exp);
         assert_eq!(got.replies(), exp.replies(), "{name}");
         // The referee's announcements of the match's frame, in order (goals depend on
         // the noisy chase of that run).
         let frame = |hears: Vec<String>| {
-            let names = ["kick_off_l", "half_time", "before_kick_off", "kick_off_r", "time_up", "time_over"];
+            let names = [
+                "kick_off_l",
+                "half_time",
+                "before_kick_off",
+                "kick_off_r",
+                "time_up",
+                "time_over",
+            ];
             let mut out = Vec::new();
             let mut after_goal = false;
             for h in hears {

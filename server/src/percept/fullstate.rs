@@ -39,7 +39,13 @@ pub struct FsContext<'a> {
 }
 
 /// Append the full state for `me` (a client of protocol `version`) to `out`.
-pub fn write_fullstate(ctx: &FsContext<'_>, me: &FsPlayer<'_>, side: Side, version: u32, out: &mut Vec<u8>) {
+pub fn write_fullstate(
+    ctx: &FsContext<'_>,
+    me: &FsPlayer<'_>,
+    side: Side,
+    version: u32,
+    out: &mut Vec<u8>,
+) {
     out.extend_from_slice(b"(fullstate ");
     write_int(out, i64::from(ctx.time));
     out.extend_from_slice(b" (pmode ");
@@ -56,11 +62,20 @@ pub fn write_fullstate(ctx: &FsContext<'_>, me: &FsPlayer<'_>, side: Side, versi
     out.push(b')');
     let c = &me.body.counts;
     out.extend_from_slice(b" (count");
-    let mut counts = vec![c.kick, c.dash, c.turn, c.catch, c.r#move, c.turn_neck, c.change_view, c.say];
-    if version >= 18 {
-        counts.push(c.change_focus);
-    }
-    for n in counts {
+    let all = [
+        c.kick,
+        c.dash,
+        c.turn,
+        c.catch,
+        c.r#move,
+        c.turn_neck,
+        c.change_view,
+        c.say,
+        c.change_focus,
+    ];
+    // v18+ adds the change_focus count (`SerializerPlayerStdv18::serializeFSCounts`).
+    let counts = if version >= 18 { &all[..] } else { &all[..8] };
+    for &n in counts {
         out.push(b' ');
         write_int(out, i64::from(n));
     }
@@ -93,7 +108,12 @@ pub fn write_fullstate(ctx: &FsContext<'_>, me: &FsPlayer<'_>, side: Side, versi
     out.push(b' ');
     write_int(out, i64::from(theirs));
     out.extend_from_slice(b") ((b)");
-    for v in [ctx.ball.pos.x, ctx.ball.pos.y, ctx.ball.vel.x, ctx.ball.vel.y] {
+    for v in [
+        ctx.ball.pos.x,
+        ctx.ball.pos.y,
+        ctx.ball.vel.x,
+        ctx.ball.vel.y,
+    ] {
         out.push(b' ');
         write_g6(out, v);
     }
@@ -110,7 +130,14 @@ pub fn write_fullstate(ctx: &FsContext<'_>, me: &FsPlayer<'_>, side: Side, versi
         out.push(b' ');
         write_int(out, i64::from(p.type_id));
         out.push(b')');
-        for v in [s.pos.x, s.pos.y, s.vel.x, s.vel.y, rad2deg(s.body), rad2deg(s.neck)] {
+        for v in [
+            s.pos.x,
+            s.pos.y,
+            s.vel.x,
+            s.vel.y,
+            rad2deg(s.body),
+            rad2deg(s.neck),
+        ] {
             out.push(b' ');
             write_g6(out, v);
         }
@@ -128,7 +155,15 @@ pub fn write_fullstate(ctx: &FsContext<'_>, me: &FsPlayer<'_>, side: Side, versi
             write_g6(out, normalize_angle(d.th() - (s.body + s.neck)));
         }
         out.extend_from_slice(b" (stamina ");
-        for (k, v) in [p.body.stamina, p.body.effort, p.body.recovery, p.body.capacity].into_iter().enumerate() {
+        for (k, v) in [
+            p.body.stamina,
+            p.body.effort,
+            p.body.recovery,
+            p.body.capacity,
+        ]
+        .into_iter()
+        .enumerate()
+        {
             if k > 0 {
                 out.push(b' ');
             }
@@ -179,7 +214,10 @@ mod tests {
             vel: Vec2::ZERO,
             body: seen.body,
             neck: 0.0,
-            counts: Counts { kick: 2, ..Counts::default() },
+            counts: Counts {
+                kick: 2,
+                ..Counts::default()
+            },
             arm_movable: 0,
             arm_expires: 0,
             arm_target: None,
@@ -189,7 +227,11 @@ mod tests {
             foul: Foul::default(),
             focus_point: (0.0, 0.0),
         };
-        let me = FsPlayer { seen: &seen, body: &body, type_id: 0 };
+        let me = FsPlayer {
+            seen: &seen,
+            body: &body,
+            type_id: 0,
+        };
         let ctx = FsContext {
             time: 7,
             play_mode: PlayMode::FreeKickR,

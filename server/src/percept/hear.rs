@@ -212,6 +212,10 @@ mod tests {
         assert!(got.is_empty(), "ear off for teammates");
         ear.partial[0] = true;
         deliver(&me, &mut ear, &msgs[..1], &params, |h| got.push(h));
-        assert_eq!(got, vec![Heard::TeammateShort { unum: 4 }], "partial hearing");
+        assert_eq!(
+            got,
+            vec![Heard::TeammateShort { unum: 4 }],
+            "partial hearing"
+        );
     }
 }
