@@ -9,6 +9,7 @@
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
 
+//!
 //! Embedding the server in-process (free ports, synch mode, stop when done):
 //!
 //! ```no_run
