@@ -8,7 +8,6 @@
 //! - [`session`]: the sans-io protocol layer (handshakes, replies, timer, percepts out).
 //! - [`server`]: the tokio shell: sockets, the synch/real-time driver, the public
 //!   [`Server`] API.
-
 //!
 //! Embedding the server in-process (free ports, synch mode, stop when done):
 //!
