@@ -54,6 +54,9 @@ pub struct PlayerOptions {
     pub version: u32,
     pub agreement: Agreement,
     pub rigid: bool,
+    /// A team that stands still (the idle opponent): it lines up at its home
+    /// positions before kick-off and then does nothing.
+    pub idle: bool,
     /// Reconnect as this uniform number (after a crash) instead of a fresh init.
     pub reconnect: Option<u8>,
     pub comms: Comms,
@@ -266,8 +269,13 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
         if !act {
             continue;
         }
-        let sent = cycle(&mut agent, &mut comm, &mut conn).await?;
+        let (sent, label) = if opts.idle {
+            idle_cycle(&mut agent, &mut conn).await?
+        } else {
+            cycle(&mut agent, &mut comm, &mut conn).await?
+        };
         if let Some(r) = recorder.as_mut() {
+            r.decision(label, agent.world.time());
             r.sent(&sent, agent.world.time());
         }
         decision_us.push(received.elapsed().as_micros().min(u128::from(u32::MAX)) as u32);
@@ -294,7 +302,7 @@ async fn cycle(
     agent: &mut Agent,
     comm: &mut Comm,
     conn: &mut Connection,
-) -> Result<Vec<bridge::PlayerCommand>, PlayerError> {
+) -> Result<(Vec<bridge::PlayerCommand>, &'static str), PlayerError> {
     agent.world.update_before_decision();
     let cycle = agent.world.time();
     let me_pos = agent.world.me().pos;
@@ -378,7 +386,7 @@ async fn cycle(
     }
 
     let (decision, outgoing) = agent.decide(inbox);
-    let mut cmds = decision.commands;
+    let mut cmds = decision.commands.clone();
 
     // Tell teammates.
     let mut say_msgs: Vec<TeamMessage> = Vec::new();
@@ -479,7 +487,25 @@ async fn cycle(
     let list = cmds.to_player_commands();
     conn.send_player(&list).await?;
     agent.world.commands_sent(&cmds);
-    Ok(list)
+    Ok((list, decision.label))
+}
+
+/// The idle team's cycle: line up before kick-off, then stand.
+async fn idle_cycle(
+    agent: &mut Agent,
+    conn: &mut Connection,
+) -> Result<(Vec<bridge::PlayerCommand>, &'static str), PlayerError> {
+    agent.world.update_before_decision();
+    let mut cmds = crate::world::Commands::new();
+    if agent.world.game().can_move() && agent.world.me().counters.r#move == 0 {
+        let home = agent.internal.target.home;
+        let p = agent.world.from_ours(Vec2::new(home.x.min(-1.0), home.y));
+        let _ = cmds.set_body(crate::world::BodyCommand::move_to(agent.world.me().side, p));
+    }
+    let list = cmds.to_player_commands();
+    conn.send_player(&list).await?;
+    agent.world.commands_sent(&cmds);
+    Ok((list, "idle"))
 }
 
 /// Writes the transcript of a player's connection (`<`/`>` lines, like the fixtures).
@@ -535,6 +561,12 @@ impl Recorder {
         self.buf.clear();
         msg.encode(&mut self.buf);
         self.line('<', time);
+    }
+
+    fn decision(&mut self, label: &str, time: u32) {
+        use std::io::Write;
+        let me = String::new();
+        let _ = writeln!(self.out, "# decision {time} {label}{me}");
     }
 
     fn sent(&mut self, cmds: &[bridge::PlayerCommand], time: u32) {

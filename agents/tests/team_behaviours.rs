@@ -23,6 +23,7 @@ fn situation(cycle: u32, phase: Phase, ball: Point) -> Situation {
         my_ball_cycles: None,
         goalie: false,
         offside_line: None,
+        my_kicks: 0,
     }
 }
 

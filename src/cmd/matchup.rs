@@ -17,7 +17,8 @@ use super::supervise::{self, PlayerProc, TeamSpec};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The left team: a locker-room agreement file, a shipped name, or `rigid`.
+    /// The left team: a locker-room agreement file, a shipped name, `rigid` (the paper's
+    /// rigid baseline) or `idle` (a team that stands still).
     #[arg(long)]
     pub left: Option<String>,
     /// The right team: as --left.
@@ -100,29 +101,28 @@ struct Side {
     name: String,
     agreement: Option<PathBuf>,
     rigid: bool,
+    idle: bool,
 }
 
 fn side(name: &str, spec: Option<&String>) -> Result<Side> {
+    let plain = |rigid, idle| Side {
+        name: name.into(),
+        agreement: None,
+        rigid,
+        idle,
+    };
     match spec.map(String::as_str) {
-        None => Ok(Side {
-            name: name.into(),
-            agreement: None,
-            rigid: false,
-        }),
-        Some("rigid") => Ok(Side {
-            name: name.into(),
-            agreement: None,
-            rigid: true,
-        }),
+        None => Ok(plain(false, false)),
+        Some("rigid") => Ok(plain(true, false)),
+        Some("idle") => Ok(plain(false, true)),
         Some(file) => {
             // Validate now, so a bad file fails before anything starts.
             let p = PathBuf::from(file);
             super::player::load_agreement(Some(&p))
                 .with_context(|| format!("agreement for {name}"))?;
             Ok(Side {
-                name: name.into(),
                 agreement: Some(p),
-                rigid: false,
+                ..plain(false, false)
             })
         }
     }
@@ -238,6 +238,7 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
             port,
             agreement: s.agreement.clone(),
             rigid: s.rigid,
+            idle: s.idle,
             extra: bus_args.clone(),
             env: vec![("LOCKERROOM_TEAM_KEY".into(), supervise::random_key()?)],
             players: 11,
@@ -298,7 +299,9 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
 
 fn print_table(left: &Side, right: &Side, results: &[(u64, MatchResult)]) {
     let label = |s: &Side| {
-        if s.rigid {
+        if s.idle {
+            format!("{} (idle)", s.name)
+        } else if s.rigid {
             format!("{} (rigid)", s.name)
         } else {
             format!("{} (flexible)", s.name)

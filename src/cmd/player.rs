@@ -45,6 +45,9 @@ pub struct Args {
     /// range, no role switching, no set plays.
     #[arg(long)]
     pub rigid: bool,
+    /// Stand still: line up at home before kick-off, then do nothing (a test opponent).
+    #[arg(long)]
+    pub idle: bool,
     /// Reconnect (rcssserver `reconnect TEAM UNUM`) instead of a fresh init.
     #[arg(long, requires = "unum")]
     pub reconnect: bool,
@@ -115,6 +118,7 @@ pub fn run(args: Args) -> Result<()> {
         version: args.version,
         agreement,
         rigid: args.rigid,
+        idle: args.idle,
         reconnect: if args.reconnect { args.unum } else { None },
         comms,
         server_timeout: Duration::from_secs(args.server_timeout),

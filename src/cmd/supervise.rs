@@ -22,6 +22,8 @@ pub struct TeamSpec {
     pub port: u16,
     pub agreement: Option<PathBuf>,
     pub rigid: bool,
+    /// A team that stands still.
+    pub idle: bool,
     /// Extra arguments for every player (bus flags, comms, seed).
     pub extra: Vec<String>,
     /// Environment for every player (the team key).
@@ -59,6 +61,9 @@ fn player_command(spec: &TeamSpec, unum: u8, reconnect: bool) -> Result<Command>
     }
     if spec.rigid {
         c.arg("--rigid");
+    }
+    if spec.idle {
+        c.arg("--idle");
     }
     if reconnect {
         c.arg("--reconnect");

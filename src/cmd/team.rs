@@ -54,6 +54,7 @@ pub fn run(args: Args) -> Result<()> {
             port: args.port,
             agreement: args.agreement.clone(),
             rigid: args.rigid,
+            idle: false,
             extra,
             env,
             players: args.players,

@@ -47,6 +47,8 @@ const ROLE_SWITCH_PERIOD: u32 = 30;
 const MARK_PERIOD: u32 = 10;
 /// Marks older than this are forgotten.
 const MARK_TTL: u32 = 50;
+/// How long the taker of a set piece leaves the ball alone after its kick.
+const AVOID_AFTER_SET_PIECE: u32 = 20;
 
 impl InternalState {
     /// The internal state at connection: the agreement's initial formation, player N in
@@ -172,6 +174,17 @@ pub fn run(
     if !st.rigid && sit.phase == Phase::PlayOn {
         out.extend(assign_marks(sit, st, formation));
     }
+
+    // 7. My own set-piece kick: leave the ball to the others for a while.
+    let our_restart = matches!(sit.phase, Phase::OurSetPiece(_) | Phase::OurGoalieHasBall);
+    if st.memory.prev_set_piece && sit.my_kicks > st.memory.prev_kicks {
+        st.memory.avoid_ball_until = Some(sit.cycle + AVOID_AFTER_SET_PIECE);
+    }
+    if st.memory.avoid_ball_until.is_some_and(|c| sit.cycle >= c) {
+        st.memory.avoid_ball_until = None;
+    }
+    st.memory.prev_set_piece = our_restart;
+    st.memory.prev_kicks = sit.my_kicks;
 
     if phase_changed {
         st.memory.last_phase_change = sit.cycle;

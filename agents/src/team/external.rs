@@ -243,12 +243,13 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         set(d, SearchBall::new().execute(w), "search");
         return;
     };
-    if w.me().kickable {
+    let avoiding = st.memory.avoid_ball_until.is_some();
+    if w.me().kickable && !avoiding {
         let o = on_ball_choice(w, st, d);
         set(d, o, d.label);
         return;
     }
-    if should_chase(w, st) {
+    if !avoiding && should_chase(w, st) {
         d.chasing = true;
         let o = Intercept::new().execute(w);
         if set(d, o, "intercept") {
@@ -334,14 +335,28 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         .filter(|o| o.confidence() > 0.3)
         .map(|o| dist(o.pos.value, me))
         .fold(f64::INFINITY, f64::min);
-    if to_goal < 22.0
+    // Shoot when close, or from further out with a clear angle.
+    if to_goal < 16.0 {
+        d.label = "shoot";
+        return Shoot::new().execute(w);
+    }
+    if to_goal < 28.0
         && let Some(t) = shoot::best_target(w)
-        && (to_goal < 14.0 || t.score_deg > 4.0)
+        && t.score_deg > 3.0
     {
         d.label = "shoot";
         return Shoot::new().execute(w);
     }
-    if let Some((unum, target)) = best_pass(w, st) {
+    let pass = best_pass(w, st);
+    let pressed = pressure < 3.5;
+    // Under pressure: pass if anyone is free, else clear from our half or dribble away.
+    // Free: pass when a teammate is much better placed, else carry the ball forward.
+    let pass_now = match pass {
+        Some((_, _, score)) if pressed => score > 0.0,
+        Some((_, _, score)) => score > 14.0,
+        None => false,
+    };
+    if pass_now && let Some((unum, target, _)) = pass {
         d.label = "pass";
         d.passed_to = Some((unum, target));
         let o = Pass::to_player(unum).execute(w);
@@ -349,17 +364,14 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
             return o;
         }
     }
-    if ours.x < -30.0 && pressure < 6.0 {
+    if pressed && ours.x < -20.0 {
         d.label = "clear";
         return Clear::new().execute(w);
     }
-    if pressure > 4.0 || ours.x > 20.0 {
-        d.label = "dribble";
-        let dir = dribble_direction(w);
-        let o = Dribble::new(dir).execute(w);
-        if o.is_act() {
-            return o;
-        }
+    d.label = "dribble";
+    let o = Dribble::new(dribble_direction(w)).execute(w);
+    if o.is_act() {
+        return o;
     }
     d.label = "hold";
     let o = HoldBall::new().execute(w);
@@ -408,7 +420,7 @@ fn normalize(a: f64) -> f64 {
 /// The pass evaluation (the baseline the learned layers will replace): a teammate is a
 /// candidate when it is not behind me by much, no opponent is near the pass line before
 /// it gets there, and it gains ground toward their goal; the best gain wins.
-fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2)> {
+fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
     let mut best: Option<(f64, u8, Vec2)> = None;
@@ -448,7 +460,7 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2)> {
             best = Some((score, unum, p));
         }
     }
-    best.filter(|b| b.0 > 8.0).map(|(_, u, p)| (u, p))
+    best.map(|(score, u, p)| (u, p, score))
 }
 
 fn goalie_play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {

@@ -161,6 +161,12 @@ pub struct Memory {
     pub last_role_switch: Option<u32>,
     /// Cycles since the team last changed formation by the rule (to avoid flapping).
     pub last_rule_check: Option<u32>,
+    /// After I took a set piece, I must not touch the ball again before another player
+    /// has (rcssserver's `free_kick_faults`): I leave it alone until this cycle.
+    pub avoid_ball_until: Option<u32>,
+    /// The phase and my kick count last cycle (to notice my set-piece kick).
+    pub prev_set_piece: bool,
+    pub prev_kicks: u32,
 }
 
 /// The internal state.

@@ -79,6 +79,8 @@ pub struct Situation {
     pub goalie: bool,
     /// The x of the second-last opponent (their offside line), if known.
     pub offside_line: Option<f64>,
+    /// My kick counter (sense_body), to notice my own set-piece kick.
+    pub my_kicks: u32,
 }
 
 impl Situation {
