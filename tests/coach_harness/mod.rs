@@ -298,6 +298,10 @@ pub struct Options {
     /// Start the coach through `coach::match_support` instead (as the match command
     /// does), with this second-half agreement.
     pub match_coach: Option<Option<String>>,
+    /// Alpha's number 11 is the test's own listener instead of a lockerroom player: it
+    /// declares CLang support, answers every think, and records what it hears from the
+    /// online coach.
+    pub listener: bool,
 }
 
 impl Default for Options {
@@ -314,6 +318,7 @@ impl Default for Options {
             opponents: 11,
             start_coach: true,
             match_coach: None,
+            listener: false,
         }
     }
 }
@@ -335,6 +340,8 @@ pub struct Game {
     pub coach: Option<Proc>,
     pub match_coach: Option<coach::match_support::MatchCoach>,
     pub seen: Arc<Mutex<Vec<Seen>>>,
+    /// What the listener heard from the online coach: (cycle, freeform text).
+    pub heard: Arc<Mutex<Vec<(u32, String)>>>,
     pub trainer_log: Arc<Mutex<TrainerLog>>,
     pub trainer_tx: Option<tokio::sync::mpsc::UnboundedSender<TrainerOrder>>,
     pub rt: tokio::runtime::Runtime,
@@ -461,7 +468,8 @@ impl Game {
         });
 
         let mut players = Vec::new();
-        for unum in 1..=11u8 {
+        let ours = if o.listener { 10 } else { 11 };
+        for unum in 1..=ours {
             let mut a: Vec<String> = vec![
                 "player".into(),
                 "--team".into(),
@@ -500,6 +508,15 @@ impl Game {
                     "the match coach did not connect"
                 );
             }
+        }
+        let heard = Arc::new(Mutex::new(Vec::new()));
+        if o.listener {
+            let addr = std::net::SocketAddr::from(([127, 0, 0, 1], ports.0));
+            let (ready_tx, ready_rx) = mpsc::channel();
+            rt.spawn(listener(addr, heard.clone(), ready_tx));
+            ready_rx
+                .recv_timeout(Duration::from_secs(10))
+                .expect("the listener connected");
         }
         let mut opponents = Vec::new();
         for unum in 1..=o.opponents {
@@ -545,6 +562,7 @@ impl Game {
             coach,
             match_coach,
             seen,
+            heard,
             trainer_log,
             trainer_tx,
             rt,
@@ -850,6 +868,49 @@ async fn trainer(
             }
             ServerMessage::Think => {
                 let _ = conn.send_trainer(&TrainerCommand::Done).await;
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A bare player that listens to the online coach.
+async fn listener(
+    addr: std::net::SocketAddr,
+    heard: Arc<Mutex<Vec<(u32, String)>>>,
+    ready: mpsc::Sender<()>,
+) {
+    let (mut conn, _) =
+        match Connection::player(addr, TEAM, 19, false, ConnectOptions::default()).await {
+            Ok(c) => c,
+            Err(e) => panic!("listener: {e}"),
+        };
+    // rcssserver passes a coach's freeform to players that declared CLang 7 or later.
+    let _ = conn
+        .send_player(&[bridge::PlayerCommand::Clang { min: 7, max: 16 }])
+        .await;
+    let _ = ready.send(());
+    loop {
+        let msg = match conn.recv_within(Duration::from_secs(30)).await {
+            Ok(m) => m,
+            Err(bridge::connection::ConnectionError::Decode(_)) => continue,
+            Err(_) => return,
+        };
+        match msg {
+            ServerMessage::Hear {
+                time,
+                heard:
+                    bridge::server_msg::Heard::OnlineCoach {
+                        msg: bridge::server_msg::CoachMsg::Freeform(text),
+                        ..
+                    },
+            } => {
+                if let Ok(mut h) = heard.lock() {
+                    h.push((time, text));
+                }
+            }
+            ServerMessage::Think => {
+                let _ = conn.send_player(&[bridge::PlayerCommand::Done]).await;
             }
             _ => {}
         }
