@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use server::net::{MatchResult, Server, ServerConfig};
+use server::net::{MatchResult, ServerConfig};
 
 use super::supervise::{self, PlayerProc, TeamSpec};
 
@@ -52,6 +52,9 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Watch in the browser: serve the live web monitor on this address.
+    #[arg(long, num_args = 0..=1, default_missing_value = "127.0.0.1:8080")]
+    pub watch: Option<std::net::SocketAddr>,
     /// Every player records its transcript into this directory (for `bench decide`).
     #[arg(long)]
     pub record: Option<PathBuf>,
@@ -202,9 +205,18 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
 
 async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<MatchResult> {
     let config = server_config(args, seed)?;
-    let server = Server::bind(config)
-        .await
-        .context("starting the embedded server")?;
+    // The server writes the game and text logs (rcssserver's .rcg/.rcl) and, with
+    // --watch, feeds the web monitor.
+    let (frames, _web) = match args.watch {
+        Some(addr) => {
+            let hub = monitor::MonitorHub::new(if args.realtime { 1 } else { 5 });
+            let web = monitor::serve(addr, hub.clone()).await.context("starting the web monitor")?;
+            eprintln!("watch the match at {}", web.url());
+            (Some(server::log::FrameSink::new(hub.publisher())), Some(web))
+        }
+        None => (None, None),
+    };
+    let server = server::log::bind(config, frames).await.context("starting the embedded server")?;
     let (port, _, _) = server.ports();
 
     // The bus: an embedded router, the players as its clients (comes up in ~20 ms).
