@@ -46,10 +46,13 @@ fn a_restarted_coach_takes_over_by_the_next_sync_point() {
     // The match goes on without a coach: cycles advance and the players stay on A.
     g.restart_coach();
     let restarted_at = g.cycle();
-    g.coach
+    // The dead coach still holds the online-coach slot: the new one comes in as trainer.
+    let connected = g
+        .coach
         .as_ref()
         .expect("coach")
         .expect_line("COACH CONNECTED", Duration::from_secs(60));
+    assert!(connected.contains("view=trainer"), "{connected}");
     let (ok, out) = g.push("attacking", &["--at", "half-time"]);
     assert!(
         ok,

@@ -234,6 +234,12 @@ impl TeamBus {
         }
     }
 
+    /// Follows the `stoppages_are_sync_points` flag of the agreement now in force (the
+    /// coach when it publishes a new one, a player when it adopts one at a kick-off).
+    pub fn set_stoppages_are_sync_points(&mut self, yes: bool) {
+        self.shaper.set_stoppages_are_sync_points(yes);
+    }
+
     /// The context last set.
     pub fn context(&self) -> SendContext {
         self.signer.context()

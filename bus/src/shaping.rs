@@ -483,6 +483,13 @@ impl<M> Shaper<M> {
         mode.is_sync_point(self.config.stoppages_are_sync_points)
     }
 
+    /// Follows the agreement's `stoppages_are_sync_points` when the agreement in force
+    /// changes (a new one adopted at a kick-off), so that the shaping and the agreement
+    /// agree on what a sync point is.
+    pub fn set_stoppages_are_sync_points(&mut self, yes: bool) {
+        self.config.stoppages_are_sync_points = yes;
+    }
+
     /// Sender side: may this node send `out`? Counts it as sent or dropped.
     pub fn handle_send(&mut self, out: &Outgoing) -> Result<(), DropReason> {
         self.handle_tick(out.cycle, out.play_mode);
@@ -830,6 +837,18 @@ mod tests {
             tx.handle_send(&out(MessageKind::Ball, 11, PlayMode::Stoppage, 1)),
             Ok(())
         );
+    }
+
+    #[test]
+    fn the_stoppage_flag_follows_a_new_agreement() {
+        let mut tx = Shaper::<u32>::new(ShapingConfig::profile(ProfileName::Silent), p(1));
+        let kick_in = out(MessageKind::Ball, 11, PlayMode::Stoppage, 1);
+        assert!(tx.handle_send(&kick_in).is_err());
+        tx.set_stoppages_are_sync_points(true);
+        assert!(tx.config().stoppages_are_sync_points);
+        assert_eq!(tx.handle_send(&kick_in), Ok(()));
+        tx.set_stoppages_are_sync_points(false);
+        assert!(tx.handle_send(&kick_in).is_err());
     }
 
     fn drops(seed: u64, receiver: Sender) -> Vec<bool> {

@@ -335,6 +335,9 @@ impl Coach {
                     let ctx = self.context(sync_mode);
                     if let Some(b) = self.bus.as_mut() {
                         b.set_context(ctx);
+                        b.set_stoppages_are_sync_points(
+                            agreement.protocol().stoppages_are_sync_points,
+                        );
                         match b.serve_agreement(agreement.as_ref()) {
                             Ok(o) => tracing::info!(
                                 version = agreement.version(),

@@ -515,3 +515,59 @@ fn summary(env: &Envelope) -> String {
     };
     decoded.unwrap_or_else(|| format!("payload {} bytes", p.len()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn envelope(kind: MessageKind, payload: Vec<u8>) -> Envelope {
+        Envelope {
+            team: TeamName::new("Alpha").unwrap(),
+            sender: Sender::Coach,
+            epoch: 1,
+            seq: 0,
+            cycle: 200,
+            play_mode: PlayMode::HalfTime,
+            kind,
+            position: None,
+            payload,
+        }
+    }
+
+    #[test]
+    fn switches_and_telemetry_are_decoded() {
+        let sw = config::FormationSwitch {
+            formation: "2-4-4".into(),
+            effective_cycle: 200,
+            agreement_version: "default-v1".into(),
+        };
+        let e = envelope(
+            MessageKind::Formation,
+            bus::envelope::encode_payload(&sw).unwrap(),
+        );
+        assert_eq!(
+            summary(&e),
+            "switch formation=2-4-4 effective_cycle=200 agreement=default-v1"
+        );
+        let t = config::PlayerTelemetry {
+            unum: 7,
+            cycle: 201,
+            agreement_version: "attacking-v1".into(),
+            agreement_hash: "b641ccfe2c44f63ab189".into(),
+            formation: "3-4-3".into(),
+            formation_adopted_cycle: 200,
+            position: 7,
+        };
+        let e = envelope(
+            MessageKind::Telemetry,
+            bus::envelope::encode_payload(&t).unwrap(),
+        );
+        assert_eq!(
+            summary(&e),
+            "telemetry unum=7 cycle=201 agreement=attacking-v1 hash=b641ccfe2c44 formation=3-4-3 since=200 position=7"
+        );
+        // Bytes that are not the kind's payload show as their length.
+        let e = envelope(MessageKind::Telemetry, vec![1, 2, 3]);
+        assert_eq!(summary(&e), "payload 3 bytes");
+    }
+}
