@@ -147,5 +147,6 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
         goalie: st.goalie,
         offside_line: Some(w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x),
         my_kicks: w.me().counters.kick,
+        our_ball: table.our_team_first(),
     }
 }

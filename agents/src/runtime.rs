@@ -275,7 +275,9 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
             cycle(&mut agent, &mut comm, &mut conn).await?
         };
         if let Some(r) = recorder.as_mut() {
-            r.decision(label, agent.world.time());
+            let me = agent.world.me().pos;
+            let ball = agent.world.ball().map(|b| b.pos.value);
+            r.decision(label, agent.world.time(), me, ball);
             r.sent(&sent, agent.world.time());
         }
         decision_us.push(received.elapsed().as_micros().min(u128::from(u32::MAX)) as u32);
@@ -563,10 +565,17 @@ impl Recorder {
         self.line('<', time);
     }
 
-    fn decision(&mut self, label: &str, time: u32) {
+    fn decision(&mut self, label: &str, time: u32, me: Vec2, ball: Option<Vec2>) {
         use std::io::Write;
-        let me = String::new();
-        let _ = writeln!(self.out, "# decision {time} {label}{me}");
+        let label = if label.is_empty() { "-" } else { label };
+        let ball = ball
+            .map(|b| format!("{:.1} {:.1}", b.x, b.y))
+            .unwrap_or_else(|| "? ?".into());
+        let _ = writeln!(
+            self.out,
+            "# decision {time} {label} me {:.1} {:.1} ball {ball}",
+            me.x, me.y
+        );
     }
 
     fn sent(&mut self, cmds: &[bridge::PlayerCommand], time: u32) {

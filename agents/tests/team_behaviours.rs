@@ -24,6 +24,7 @@ fn situation(cycle: u32, phase: Phase, ball: Point) -> Situation {
         goalie: false,
         offside_line: None,
         my_kicks: 0,
+        our_ball: false,
     }
 }
 

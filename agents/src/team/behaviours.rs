@@ -151,9 +151,15 @@ pub fn run(
 
     // 5. Where my position wants me.
     let position = st.position_map.position_of(st.unum);
-    st.target = target_for(formation, position, sit.ball, st.rigid, sit.offside_line);
+    let ctx = SpotContext {
+        ball: sit.ball,
+        offside_line: sit.offside_line,
+        our_ball: sit.our_ball,
+    };
+    st.target = target_in(formation, position, &ctx, st.rigid);
     if !st.rigid {
-        apply_hold_line(sit, st, formation);
+        apply_hold_line(sit, st, formation, &ctx);
+        apply_spacing(st, formation, &ctx);
     }
 
     // 6. Marking.
@@ -246,6 +252,17 @@ fn rule_key(name: &str) -> u32 {
 }
 
 /// The flexible position's target for a ball at `ball`.
+/// What the flexible spot depends on: the same for every teammate, so every agent can
+/// compute every position's spot (used for spacing and the back line).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpotContext {
+    pub ball: Option<Point>,
+    pub offside_line: Option<f64>,
+    /// We have (or are about to win) the ball: attackers push forward.
+    pub our_ball: bool,
+}
+
+/// The flexible position's target for a ball at `ball`, out of possession.
 pub fn target_for(
     f: &Formation,
     position: u8,
@@ -253,6 +270,21 @@ pub fn target_for(
     rigid: bool,
     offside_line: Option<f64>,
 ) -> PositionTarget {
+    target_in(
+        f,
+        position,
+        &SpotContext {
+            ball,
+            offside_line,
+            our_ball: false,
+        },
+        rigid,
+    )
+}
+
+/// The flexible position's target in a context.
+pub fn target_in(f: &Formation, position: u8, ctx: &SpotContext, rigid: bool) -> PositionTarget {
+    let (ball, offside_line) = (ctx.ball, ctx.offside_line);
     let (p, max_chasers) = match f.position(position) {
         Some(p) => {
             let chasers = f
@@ -286,7 +318,7 @@ pub fn target_for(
         }
     };
     let spot = match (ball, rigid) {
-        (Some(b), false) => flexible_spot(&p, b, offside_line, position == 1),
+        (Some(b), false) => flexible_spot(&p, b, offside_line, position == 1, ctx.our_ball),
         _ => p.home,
     };
     PositionTarget {
@@ -303,21 +335,37 @@ pub fn target_for(
 }
 
 /// Within the home range, move toward the ball by the position's reaction; stay onside.
+/// In possession, attackers get in front of the ball to receive passes.
 fn flexible_spot(
     p: &config::Position,
     ball: Point,
     offside_line: Option<f64>,
     goalie: bool,
+    our_ball: bool,
 ) -> Point {
     let pull = match p.ball_reaction {
         BallReaction::Hold => 0.0,
         BallReaction::Shift => SHIFT_PULL,
         BallReaction::Chase => CHASE_PULL,
     };
-    let wanted = Point::new(
+    let mut wanted = Point::new(
         p.home.x + pull * (ball.x - p.home.x),
         p.home.y + pull * (ball.y - p.home.y),
     );
+    if our_ball && !goalie {
+        // In possession the team moves up: how far ahead of the ball each line plays,
+        // by its home depth (forwards ahead to receive, midfield level, the back line
+        // behind), in its own lane rather than the ball's.
+        let ahead = if p.home.x > -12.0 {
+            18.0
+        } else if p.home.x > -30.0 {
+            6.0
+        } else {
+            -12.0
+        };
+        wanted.x = wanted.x.max(ball.x + ahead);
+        wanted.y = p.home.y + 0.35 * (ball.y - p.home.y);
+    }
     let mut spot = config::nearest_point_in(&p.home_range, wanted);
     if !goalie && let Some(line) = offside_line {
         // Never stand offside: keep half a metre behind their second-last defender (or
@@ -332,7 +380,8 @@ fn flexible_spot(
 
 /// A back line that holds its line steps up and drops back together: its members stand
 /// level with the rearmost of their shifted spots.
-fn apply_hold_line(sit: &Situation, st: &mut InternalState, f: &Formation) {
+fn apply_hold_line(sit: &Situation, st: &mut InternalState, f: &Formation, ctx: &SpotContext) {
+    let _ = sit;
     let position = st.target.position;
     for unit in f.units_containing(position) {
         if !unit.hold_line {
@@ -342,12 +391,45 @@ fn apply_hold_line(sit: &Situation, st: &mut InternalState, f: &Formation) {
             .members
             .iter()
             .filter_map(|role| f.unum_of(role))
-            .map(|pos| target_for(f, pos, sit.ball, false, sit.offside_line).spot.x)
+            .map(|pos| target_in(f, pos, ctx, false).spot.x)
             .fold(f64::INFINITY, f64::min);
         if rearmost.is_finite() && st.target.spot.x > rearmost {
             st.target.spot.x = rearmost;
         }
     }
+}
+
+/// Keep apart from teammates' spots (the unit's `min_spacing_m`): every agent computes
+/// every position's spot the same way, so each pushes itself half the overlap away and
+/// the pair separates without talking.
+fn apply_spacing(st: &mut InternalState, f: &Formation, ctx: &SpotContext) {
+    let me = st.target.position;
+    let spacing = f
+        .units_containing(me)
+        .map(|u| u.min_spacing_m)
+        .fold(8.0f64, f64::min);
+    let mut spot = st.target.spot;
+    for pos in 2..=11u8 {
+        if pos == me {
+            continue;
+        }
+        let other = target_in(f, pos, ctx, false).spot;
+        let (dx, dy) = (spot.x - other.x, spot.y - other.y);
+        let d = (dx * dx + dy * dy).sqrt();
+        if d < spacing {
+            // Equal spots: break the tie by position number.
+            let (ux, uy) = if d > 1e-6 {
+                (dx / d, dy / d)
+            } else if me < pos {
+                (0.0, -1.0)
+            } else {
+                (0.0, 1.0)
+            };
+            let push = (spacing - d) / 2.0;
+            spot = Point::new(spot.x + ux * push, spot.y + uy * push);
+        }
+    }
+    st.target.spot = config::nearest_point_in(&st.target.max_range, spot.clamped_to_pitch());
 }
 
 /// Role switching while acting: when I've followed play far from my position and I'm

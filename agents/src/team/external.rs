@@ -336,13 +336,15 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         .map(|o| dist(o.pos.value, me))
         .fold(f64::INFINITY, f64::min);
     // Shoot when close, or from further out with a clear angle.
-    if to_goal < 16.0 {
+    // A full-power shot (3 m/cycle, decaying by 0.94) reaches the goal line from 20 m
+    // in about 8 cycles, too slow for a goalie set on the near post only from close in.
+    if to_goal < 12.0 {
         d.label = "shoot";
         return Shoot::new().execute(w);
     }
-    if to_goal < 28.0
+    if to_goal < 20.0
         && let Some(t) = shoot::best_target(w)
-        && t.score_deg > 3.0
+        && t.score_deg > 4.0
     {
         d.label = "shoot";
         return Shoot::new().execute(w);
@@ -369,7 +371,11 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         return Clear::new().execute(w);
     }
     d.label = "dribble";
-    let o = Dribble::new(dribble_direction(w)).execute(w);
+    // In open space push the ball further ahead (faster), close to opponents keep it near.
+    let room = (pressure - 2.0).clamp(2.0, 8.0);
+    let o = Dribble::new(dribble_direction(w))
+        .kick_distance(room)
+        .execute(w);
     if o.is_act() {
         return o;
     }
@@ -417,47 +423,55 @@ fn normalize(a: f64) -> f64 {
     a
 }
 
-/// The pass evaluation (the baseline the learned layers will replace): a teammate is a
-/// candidate when it is not behind me by much, no opponent is near the pass line before
-/// it gets there, and it gains ground toward their goal; the best gain wins.
+/// The pass evaluation (the analytic baseline the learned layers will replace): for
+/// each teammate, the ball is sent to its lead point at a speed that arrives at about
+/// 1.2 m/s; the pass is safe when no opponent can reach any point of the ball's path
+/// before the ball gets there (opponent speed one metre a cycle, plus its kickable
+/// reach, a cycle's reaction). The score prefers passes that gain ground toward their
+/// goal and reach a free receiver.
 fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
+    let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
+    let sp = &w.params().server;
+    let decay = sp.ball_decay;
+    let opponents: Vec<Vec2> = w.opponents().filter(|o| o.confidence() > 0.2).map(|o| o.pos.value).collect();
     let mut best: Option<(f64, u8, Vec2)> = None;
-    for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
+    for t in w.teammates().filter(|t| t.confidence() > 0.4 && !t.goalie) {
         let Some(unum) = t.unum else { continue };
-        let p = t.pos.value;
-        let pass_len = dist(p, me);
-        if !(5.0..35.0).contains(&pass_len) {
+        let aim = crate::skills::pass::lead_point(w, unum, 1.2).unwrap_or(t.pos.value);
+        let line = aim - me;
+        let len = line.norm();
+        if !(4.0..40.0).contains(&len) {
             continue;
         }
-        let tx = w.to_ours(p).x;
-        if tx < my_x - 5.0 || tx > w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x {
+        let tx = w.to_ours(aim).x;
+        if tx > offside_x + 0.5 || tx < my_x - 15.0 {
             continue;
         }
-        let line = p - me;
-        let safe = w.opponents().filter(|o| o.confidence() > 0.2).all(|o| {
-            let r = o.pos.value - me;
-            let along = r.dot(&line) / line.norm_squared();
-            if !(0.0..=1.1).contains(&along) {
-                return r.norm() > 3.0;
-            }
-            let closest = me + line * along.clamp(0.0, 1.0);
-            // An opponent this close to the line at that point reaches it before the ball.
-            dist(o.pos.value, closest) > 1.5 + along * pass_len * 0.35
-        });
-        if !safe {
+        // Step the ball along the pass and check every opponent against every point.
+        let v0 = crate::world::motion::ball_first_speed_for(sp, len, 1.2).min(sp.ball_speed_max);
+        let dir = line / len;
+        let (mut pos, mut v, mut travelled) = (me, v0, 0.0);
+        let mut safe = true;
+        let mut cycle = 0u32;
+        while travelled < len && cycle < 60 && safe {
+            cycle += 1;
+            pos += dir * v;
+            travelled += v;
+            v *= decay;
+            let reach = 1.0 + f64::from(cycle.saturating_sub(1)) * 1.0;
+            safe = opponents.iter().all(|o| dist(*o, pos) > reach);
+        }
+        if !safe || travelled < len * 0.9 {
             continue;
         }
-        let gain = tx - my_x + 10.0 - dist(t.pos.value, w.their_goal()) * 0.2;
-        let free = w
-            .opponents()
-            .map(|o| dist(o.pos.value, p))
-            .fold(f64::INFINITY, f64::min)
-            .min(10.0);
-        let score = gain + free;
+        let free = opponents.iter().map(|o| dist(*o, aim)).fold(f64::INFINITY, f64::min).min(12.0);
+        let to_goal = dist(aim, w.their_goal());
+        let gain = tx - my_x;
+        let score = gain + free - 0.3 * to_goal + 12.0;
         if best.as_ref().is_none_or(|b| score > b.0) {
-            best = Some((score, unum, p));
+            best = Some((score, unum, aim));
         }
     }
     best.map(|(score, u, p)| (u, p, score))

@@ -81,6 +81,8 @@ pub struct Situation {
     pub offside_line: Option<f64>,
     /// My kick counter (sense_body), to notice my own set-piece kick.
     pub my_kicks: u32,
+    /// Our team reaches the ball first (we are, or are about to be, in possession).
+    pub our_ball: bool,
 }
 
 impl Situation {
