@@ -429,7 +429,7 @@ fn apply_spacing(st: &mut InternalState, f: &Formation, ctx: &SpotContext) {
             spot = Point::new(spot.x + ux * push, spot.y + uy * push);
         }
     }
-    st.target.spot = config::nearest_point_in(&st.target.max_range, spot.clamped_to_pitch());
+    st.target.spot = config::nearest_point_in(&st.target.home_range, spot.clamped_to_pitch());
 }
 
 /// Role switching while acting: when I've followed play far from my position and I'm
