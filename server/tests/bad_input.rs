@@ -315,8 +315,14 @@ proptest! {
 
 #[test]
 fn the_flood_budget_renews_every_cycle_in_real_time_mode() {
-    let sp = ServerParams { synch_mode: false, ..ServerParams::default() };
-    let mut s = Session::new(SimEngine::new(sp, PlayerParams::default(), 2).unwrap(), SessionConfig { seed: 2 });
+    let sp = ServerParams {
+        synch_mode: false,
+        ..ServerParams::default()
+    };
+    let mut s = Session::new(
+        SimEngine::new(sp, PlayerParams::default(), 2).unwrap(),
+        SessionConfig { seed: 2 },
+    );
     let p = connect_player(&mut s, 5000);
     for _ in 0..200 {
         s.handle(p, addr(5000), b"(foo)\0");

@@ -553,7 +553,10 @@ fn a_draw_after_all_halves_goes_to_penalties() {
     assert_eq!(g.world.time(), 200);
     let msgs = g.msgs();
     let n = msgs.len();
-    assert!(matches!(msgs[n - 2], RefereeMsg::PenaltyOnfield(_)), "{msgs:?}");
+    assert!(
+        matches!(msgs[n - 2], RefereeMsg::PenaltyOnfield(_)),
+        "{msgs:?}"
+    );
     assert!(g.world.ball().pos().y == 0.0 && g.world.ball().pos().x.abs() == 10.0);
     // the coach-less shoot-out goes on by itself: players are placed, the setup turns
     // into ready, unkicked penalties are missed

@@ -60,7 +60,10 @@ fn player_handshake_versions_and_team_rules() {
     // Versions without a sender are refused as rcssserver does.
     for v in ["21", "7"] {
         let r = init(&mut s, 5002, &format!("(init Alpha (version {v}))"));
-        assert_eq!(r[0].1, "(error no_more_player_or_goalie_or_illegal_client_version)");
+        assert_eq!(
+            r[0].1,
+            "(error no_more_player_or_goalie_or_illegal_client_version)"
+        );
     }
     let r = init(&mut s, 5003, "(init Alpha (version 19.5))");
     assert_eq!(r[0].1, "(init l 3 before_kick_off)");
@@ -231,13 +234,23 @@ fn an_observer_sees_steps_datagrams_referee_and_the_end() {
                 server::net::engine::Sender::Trainer => "trainer".into(),
                 server::net::engine::Sender::OnlineCoach { team } => format!("coach_{team}"),
             };
-            let text = String::from_utf8_lossy(data).trim_end_matches('\0').to_string();
-            self.0.lock().unwrap().received.push(format!("{who}: {text}"));
+            let text = String::from_utf8_lossy(data)
+                .trim_end_matches('\0')
+                .to_string();
+            self.0
+                .lock()
+                .unwrap()
+                .received
+                .push(format!("{who}: {text}"));
         }
         fn referee(&mut self, _: &SimEngine, msg: &bridge::RefereeMsg) {
             let mut o = Vec::new();
             msg.write(&mut o);
-            self.0.lock().unwrap().referee.push(String::from_utf8(o).unwrap());
+            self.0
+                .lock()
+                .unwrap()
+                .referee
+                .push(String::from_utf8(o).unwrap());
         }
         fn finish(&mut self, _: &SimEngine) {
             self.0.lock().unwrap().finished += 1;
@@ -259,7 +272,10 @@ fn an_observer_sees_steps_datagrams_referee_and_the_end() {
     let seen = seen.lock().unwrap();
     assert!(seen.started);
     assert!(seen.steps >= 1);
-    assert_eq!(seen.received, ["Alpha_1: (turn 10)", "trainer: (start)", "Alpha_1: (done)"]);
+    assert_eq!(
+        seen.received,
+        ["Alpha_1: (turn 10)", "trainer: (start)", "Alpha_1: (done)"]
+    );
     assert_eq!(seen.referee, ["kick_off_l"]);
     assert_eq!(seen.finished, 1);
 }
@@ -272,20 +288,43 @@ fn a_monitor_gets_parameters_then_a_show_per_cycle_and_can_kick_off() {
     let r = out(&mut s);
     let m = r[0].0;
     assert_ne!(m, p);
-    assert!(r.iter().any(|x| x.1.starts_with("(server_param ")), "{:?}", &r[..1]);
-    assert_eq!(r.iter().filter(|x| x.1.starts_with("(player_type ")).count(), 18);
+    assert!(
+        r.iter().any(|x| x.1.starts_with("(server_param ")),
+        "{:?}",
+        &r[..1]
+    );
+    assert_eq!(
+        r.iter()
+            .filter(|x| x.1.starts_with("(player_type "))
+            .count(),
+        18
+    );
     s.advance();
     s.handle(p, addr(5000), b"(done)\0");
     out(&mut s);
     s.advance();
     let r = out(&mut s);
-    let to_monitor: Vec<&str> = r.iter().filter(|x| x.0 == m).map(|x| x.1.as_str()).collect();
-    assert!(to_monitor.iter().any(|l| l.starts_with("(show 0 ")), "{to_monitor:?}");
-    assert!(r.iter().all(|x| x.0 != m || x.1 != "(think)"), "monitors get no think");
+    let to_monitor: Vec<&str> = r
+        .iter()
+        .filter(|x| x.0 == m)
+        .map(|x| x.1.as_str())
+        .collect();
+    assert!(
+        to_monitor.iter().any(|l| l.starts_with("(show 0 ")),
+        "{to_monitor:?}"
+    );
+    assert!(
+        r.iter().all(|x| x.0 != m || x.1 != "(think)"),
+        "monitors get no think"
+    );
     // (dispstart) kicks off; the players hear it.
     s.handle(m, addr(5900), b"(dispstart)\0");
     let r = out(&mut s);
-    assert!(r.iter().any(|x| x.0 == p && x.1 == "(hear 0 referee kick_off_l)"), "{r:?}");
+    assert!(
+        r.iter()
+            .any(|x| x.0 == p && x.1 == "(hear 0 referee kick_off_l)"),
+        "{r:?}"
+    );
     s.handle(m, addr(5900), b"(nonsense)\0");
     let r = out(&mut s);
     assert_eq!(r, [(m, "(error illegal_command_form)".to_string())]);

@@ -210,13 +210,20 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
     let (frames, _web) = match args.watch {
         Some(addr) => {
             let hub = monitor::MonitorHub::new(if args.realtime { 1 } else { 5 });
-            let web = monitor::serve(addr, hub.clone()).await.context("starting the web monitor")?;
+            let web = monitor::serve(addr, hub.clone())
+                .await
+                .context("starting the web monitor")?;
             eprintln!("watch the match at {}", web.url());
-            (Some(server::log::FrameSink::new(hub.publisher())), Some(web))
+            (
+                Some(server::log::FrameSink::new(hub.publisher())),
+                Some(web),
+            )
         }
         None => (None, None),
     };
-    let server = server::log::bind(config, frames).await.context("starting the embedded server")?;
+    let server = server::log::bind(config, frames)
+        .await
+        .context("starting the embedded server")?;
     let (port, _, _) = server.ports();
 
     // The bus: an embedded router, the players as its clients (comes up in ~20 ms).

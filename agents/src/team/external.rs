@@ -435,7 +435,11 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
     let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
     let sp = &w.params().server;
     let decay = sp.ball_decay;
-    let opponents: Vec<Vec2> = w.opponents().filter(|o| o.confidence() > 0.2).map(|o| o.pos.value).collect();
+    let opponents: Vec<Vec2> = w
+        .opponents()
+        .filter(|o| o.confidence() > 0.2)
+        .map(|o| o.pos.value)
+        .collect();
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.4 && !t.goalie) {
         let Some(unum) = t.unum else { continue };
@@ -466,7 +470,11 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
         if !safe || travelled < len * 0.9 {
             continue;
         }
-        let free = opponents.iter().map(|o| dist(*o, aim)).fold(f64::INFINITY, f64::min).min(12.0);
+        let free = opponents
+            .iter()
+            .map(|o| dist(*o, aim))
+            .fold(f64::INFINITY, f64::min)
+            .min(12.0);
         let to_goal = dist(aim, w.their_goal());
         let gain = tx - my_x;
         let score = gain + free - 0.3 * to_goal + 12.0;

@@ -82,9 +82,14 @@ pub struct Stats {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
-    Player { side: Side, unum: u8 },
+    Player {
+        side: Side,
+        unum: u8,
+    },
     Trainer,
-    Coach { side: Side },
+    Coach {
+        side: Side,
+    },
     /// A monitor (`(dispinit ...)` on the player port).
     Monitor,
 }
@@ -380,7 +385,10 @@ impl<E: Engine> Session<E> {
                 if let Some(o) = self.observer.as_mut().filter(|_| kind != Kind::Monitor) {
                     let team = |s| self.engine.team_name(s).unwrap_or("");
                     let from = match kind {
-                        Kind::Player { side, unum } => Sender::Player { team: team(side), unum },
+                        Kind::Player { side, unum } => Sender::Player {
+                            team: team(side),
+                            unum,
+                        },
                         Kind::Trainer => Sender::Trainer,
                         Kind::Coach { side } => Sender::OnlineCoach { team: team(side) },
                         // Filtered out above.
@@ -953,12 +961,20 @@ impl<E: Engine> Session<E> {
             .filter(|c| c.alive && c.kind == Kind::Monitor)
             .count();
         if max > 0 && monitors >= max as usize {
-            self.send_unbound(Port::Player, from, &ServerMessage::Error(Code::new("no_more_monitor")));
+            self.send_unbound(
+                Port::Player,
+                from,
+                &ServerMessage::Error(Code::new("no_more_monitor")),
+            );
             return;
         }
         if version < 3.0 {
             // Only the text protocols (3 and up) are served.
-            self.send_unbound(Port::Player, from, &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)));
+            self.send_unbound(
+                Port::Player,
+                from,
+                &ServerMessage::Error(Code::new(Code::ILLEGAL_COMMAND_FORM)),
+            );
             return;
         }
         let i = self.new_client(Kind::Monitor, from, version.floor() as u32);
@@ -1000,7 +1016,11 @@ impl<E: Engine> Session<E> {
     /// `Stadium::sendDisp` after a step: play mode and team lines when they changed
     /// for that monitor, and the show line.
     fn monitor_frames(&mut self) {
-        if !self.clients.iter().any(|c| c.alive && c.kind == Kind::Monitor) {
+        if !self
+            .clients
+            .iter()
+            .any(|c| c.alive && c.kind == Kind::Monitor)
+        {
             return;
         }
         let mut lines = Vec::new();
