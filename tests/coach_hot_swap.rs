@@ -16,6 +16,8 @@ fn the_team_adopts_the_pushed_agreement_at_the_second_half_kick_off() {
     let mut g = Game::start(Options {
         trainer: true,
         server_extra: vec!["server::coach_w_referee=true".into()],
+        // Long halves: a push sent during play arrives well before half time.
+        half_time_cycles: 1000,
         ..Options::default()
     });
     g.wait_cycle(20, Duration::from_secs(60));

@@ -34,9 +34,20 @@ fn a_broken_agreement_is_refused_everywhere_and_changes_nothing() {
     let mut g = Game::start(Options {
         agreement: path_str(&watched),
         coach_extra: vec!["--watch".into()],
+        // Long halves: a push sent during play arrives well before half time.
+        half_time_cycles: 1000,
         ..Options::default()
     });
     g.wait_cycle(20, Duration::from_secs(60));
+
+    // An operator's switch: a formation the agreement lacks is refused with the list;
+    // a real one is published at the next sync point and the team takes it.
+    let (ok, out) = g.switch("1-1-8");
+    assert!(!ok, "an unknown formation was accepted: {out:?}");
+    assert!(out.iter().any(|l| l.contains("4-3-3")), "{out:?}");
+    let ordered_at = g.cycle();
+    let (ok, out) = g.switch("4-3-3");
+    assert!(ok, "the switch was refused: {out:?}");
 
     // 1. The client's own check: nothing is sent.
     let (ok, out) = g.push(&path_str(&broken), &[]);
@@ -119,6 +130,44 @@ fn a_broken_agreement_is_refused_everywhere_and_changes_nothing() {
         published.iter().all(|v| v == "default-v1"),
         "published {published:?}"
     );
+    // The operator's 4-3-3 went out once, at a sync point after it was ordered (where
+    // the rule's result did not change at the same time), and every player took it there.
+    let seen = g.seen();
+    let switched: Vec<u32> = seen
+        .iter()
+        .filter_map(|s| match s {
+            Seen::Switch { switch, .. } if switch.formation == "4-3-3" => {
+                Some(switch.effective_cycle)
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        switched.len(),
+        1,
+        "the operator's switch went out {switched:?}"
+    );
+    let at = switched[0];
+    assert!(
+        at >= ordered_at,
+        "published at {at}, before it was ordered at {ordered_at}"
+    );
+    assert!(
+        seen.iter()
+            .any(|s| matches!(s, Seen::Sync { begins: true, cycle, .. } if *cycle == at)),
+        "published at {at}, which is no sync point"
+    );
+    for unum in 1..=11u8 {
+        let from = tel
+            .iter()
+            .filter(|t| t.unum == unum && t.formation == "4-3-3")
+            .map(|t| t.formation_adopted_cycle)
+            .min();
+        assert!(
+            from.is_some_and(|c| (at..=at + 5).contains(&c)),
+            "player {unum} took 4-3-3 at {from:?}, the coach switched at {at}"
+        );
+    }
     let coach = g.coach.as_mut().expect("coach");
     assert!(
         coach.wait_exit(Duration::from_secs(20)).is_some(),

@@ -19,6 +19,8 @@ fn a_restarted_coach_takes_over_by_the_next_sync_point() {
     let mut g = Game::start(Options {
         server_extra: vec!["server::coach_w_referee=true".into()],
         seed: 5,
+        // Long halves: a push sent during play arrives well before half time.
+        half_time_cycles: 1000,
         ..Options::default()
     });
     // The first coach published the agreement before the kick-off.
@@ -69,7 +71,7 @@ fn a_restarted_coach_takes_over_by_the_next_sync_point() {
     let tel = g.telemetry();
     assert!(
         tel.iter()
-            .filter(|t| t.cycle > killed_at && t.cycle < 200)
+            .filter(|t| t.cycle > killed_at && t.cycle < g.half)
             .all(|t| t.agreement_version == "default-v1"),
         "a player changed agreement while the coach was away"
     );
@@ -118,7 +120,7 @@ fn a_restarted_coach_takes_over_by_the_next_sync_point() {
             .map(|t| t.cycle)
             .min();
         assert!(
-            on_b.is_some_and(|c| (200..=205).contains(&c)),
+            on_b.is_some_and(|c| (g.half..=g.half + 5).contains(&c)),
             "player {unum} adopted attacking-v1 at {on_b:?}"
         );
     }

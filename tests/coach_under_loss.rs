@@ -28,6 +28,8 @@ fn every_player_adopts_at_the_kick_off_under_loss() {
         server_extra: vec!["server::coach_w_referee=true".into()],
         shaping: lossy,
         seed: 11,
+        // Long halves: a push sent during play arrives well before half time.
+        half_time_cycles: 1000,
         ..Options::default()
     });
     g.wait_cycle(20, Duration::from_secs(60));

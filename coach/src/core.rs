@@ -237,8 +237,28 @@ impl CoachCore {
             (Some(left), Some(gd)) => Some(self.current.evaluate_switch_rule(left, gd).to_owned()),
             _ => None,
         };
+        // Players give a rule whose result changes precedence over a coach's switch at the
+        // same stoppage (`agents::team::behaviours::update_formation`), so the coach does
+        // too: the operator's switch then waits for the sync point's next mode (the
+        // kick-off after a goal) or the next sync point, and goes out after the rule's.
+        let rule_changed = wanted
+            .as_deref()
+            .is_some_and(|w| self.last_rule.as_deref() != Some(w));
         if let Some(f) = self.operator_switch.take() {
-            if self.current.formation(&f).is_some() {
+            if self.current.formation(&f).is_none() {
+                tracing::warn!(
+                    formation = f,
+                    version,
+                    "the operator's switch names a formation the agreement now in force lacks; dropped"
+                );
+            } else if rule_changed {
+                tracing::info!(
+                    formation = f,
+                    cycle = p.cycle,
+                    "the switch rule's result changed here; the operator's switch follows at the next mode or sync point"
+                );
+                self.operator_switch = Some(f);
+            } else {
                 tracing::info!(
                     formation = f,
                     cycle = p.cycle,
@@ -255,11 +275,6 @@ impl CoachCore {
                 }
                 return;
             }
-            tracing::warn!(
-                formation = f,
-                version,
-                "the operator's switch names a formation the agreement now in force lacks; dropped"
-            );
         }
         match wanted {
             Some(w) if self.last_rule.as_deref() != Some(w.as_str()) => {
@@ -717,6 +732,34 @@ mod tests {
         );
         // The same result at the next sync point: no switch.
         let a = feed(&mut g, &mut c, "(hear 160 referee kick_off_l)");
+        assert!(switches(&a).is_empty());
+    }
+
+    #[test]
+    fn a_rule_change_at_the_same_sync_point_defers_the_operators_switch() {
+        let (mut g, mut c) = setup(false);
+        feed(&mut g, &mut c, "(see_global 0 ((b) 0 0 0 0))");
+        feed(&mut g, &mut c, "(hear 3 referee play_on)");
+        assert!(matches!(
+            c.handle_switch("4-3-3"),
+            ControlOutcome::Accepted(_)
+        ));
+        // 1-0 at 150: the rule's result changes (8-2-0) and wins, as on the players' side.
+        let a = feed(&mut g, &mut c, "(hear 150 referee goal_l_1)");
+        assert_eq!(
+            switches(&a),
+            vec![("8-2-0".to_owned(), 150, "default-v1".to_owned())]
+        );
+        assert!(c.status(&g).contains("pending switch 4-3-3"));
+        // The sync point's next mode, with the rule's result unchanged: the operator's
+        // turn; players apply it after the rule's, and it stands.
+        let a = feed(&mut g, &mut c, "(hear 150 referee kick_off_r)");
+        assert_eq!(
+            switches(&a),
+            vec![("4-3-3".to_owned(), 150, "default-v1".to_owned())]
+        );
+        feed(&mut g, &mut c, "(hear 155 referee play_on)");
+        let a = feed(&mut g, &mut c, "(hear 170 referee goal_l_2)");
         assert!(switches(&a).is_empty());
     }
 

@@ -347,6 +347,8 @@ pub struct Game {
     pub rt: tokio::runtime::Runtime,
     router: Option<bus::router::RouterHandle>,
     pub started: Instant,
+    /// The length of a half, in cycles.
+    pub half: u32,
     opts_coach_args: Vec<String>,
 }
 
@@ -568,6 +570,7 @@ impl Game {
             rt,
             router: Some(router),
             started,
+            half: o.half_time_cycles,
             opts_coach_args: coach_args,
         }
     }
@@ -947,7 +950,7 @@ pub fn check_hot_swap(g: &Game, b_version: &str, within: u32) -> String {
     let ht = log
         .half_time()
         .unwrap_or_else(|| panic!("no half time seen; modes {:?}", log.modes));
-    assert_eq!(ht, 200, "half time at the end of the 200-cycle half");
+    assert_eq!(ht, g.half, "half time at the end of the first half");
     let ko = log
         .kick_off_at_or_after(ht)
         .unwrap_or_else(|| panic!("no second-half kick-off; modes {:?}", log.modes));
@@ -1040,8 +1043,8 @@ pub fn check_hot_swap(g: &Game, b_version: &str, within: u32) -> String {
     // spot of the formation B's rule names for the score at half time.
     let (l, r) = log.goals_before(ht);
     let gd = i32::try_from(l).unwrap_or(0) - i32::try_from(r).unwrap_or(0);
-    let f_b = b.evaluate_switch_rule(400 - ht, gd).to_owned();
-    let f_a = a.evaluate_switch_rule(400 - ht, gd).to_owned();
+    let f_b = b.evaluate_switch_rule(2 * g.half - ht, gd).to_owned();
+    let f_a = a.evaluate_switch_rule(2 * g.half - ht, gd).to_owned();
     let held: Vec<(u8, String)> = (1..=11u8)
         .filter_map(|u| {
             tel.iter()
