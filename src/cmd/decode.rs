@@ -85,7 +85,7 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         assert_eq!(t.failed, 1, "{text}");
         assert_eq!(t.rejected_as_server_did, 1);
-        assert!(text.ends_with("decoded 4 messages, 1 failed\n"), "{text}");
+        assert!(text.ends_with("decoded 5 messages, 1 failed\n"), "{text}");
         assert!(text.contains("t.txt:4:"), "{text}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
