@@ -145,8 +145,11 @@ fn shipped_formations_are_sensible_soccer() {
                 assert!(p.home.x < 0.0, "{} {n} {}", f.name, p.role);
                 let b = p.home_range.bounding_box();
                 let (w, h) = (b.x[1] - b.x[0], b.y[1] - b.y[0]);
+                // Home ranges are long along x: a flexible position follows play up and
+                // down the field (forwards reach the opponents' box, the back line the
+                // halfway line); across, a position keeps to its lane.
                 assert!(
-                    (5.0..=30.0).contains(&w) && (5.0..=30.0).contains(&h),
+                    (5.0..=56.0).contains(&w) && (5.0..=30.0).contains(&h),
                     "{} {n}: {w} x {h}",
                     f.name
                 );
