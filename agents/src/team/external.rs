@@ -353,8 +353,12 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
     let pressed = pressure < 3.5;
     // Under pressure: pass if anyone is free, else clear from our half or dribble away.
     // Free: pass when a teammate is much better placed, else carry the ball forward.
+    // Near their goal, a pass that leaves a teammate closer to goal and free is worth
+    // more than a shot from here (the paper's pass-or-shoot decision, analytic form).
+    let better_placed = |aim: Vec2| dist(aim, goal) + 4.0 < to_goal;
     let pass_now = match pass {
         Some((_, _, score)) if pressed => score > 0.0,
+        Some((_, aim, _)) if to_goal < 30.0 && better_placed(aim) => true,
         Some((_, _, score)) => score > 14.0,
         None => false,
     };
