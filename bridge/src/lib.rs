@@ -14,6 +14,7 @@
 //!   19's defaults, conf-file and `server::key=value` parsing.
 //! - [`see`], `see`, `see_global` and `look` objects.
 //! - [`body`], `sense_body`.
+//! - [`fullstate`], `fullstate` (with `fullstate_l/r`).
 //! - [`server_msg`], everything the server sends ([`ServerMessage`]).
 //! - [`command`], player commands ([`PlayerCommand`]).
 //! - [`coach`], trainer and online-coach commands.
@@ -32,6 +33,7 @@ pub mod compress;
 pub mod connection;
 pub mod error;
 pub mod field;
+pub mod fullstate;
 mod lex;
 pub mod num;
 pub mod params;

@@ -249,11 +249,8 @@ pub enum ServerMessage {
         min: u32,
         max: u32,
     },
-    /// `(fullstate T ...)` with `fullstate_l/r`: kept as its body text.
-    Fullstate {
-        time: u32,
-        body: String,
-    },
+    /// `(fullstate T ...)` with `fullstate_l/r`.
+    Fullstate(Box<crate::fullstate::Fullstate>),
 }
 
 /// A decoded message and any non-fatal findings.
@@ -458,11 +455,9 @@ impl ServerMessage {
                     max,
                 }
             }
-            b"fullstate" => {
-                let time = lx.int_as::<u32>("time")?;
-                let body = latin1(lx.rest_of_list()?);
-                ServerMessage::Fullstate { time, body }
-            }
+            b"fullstate" => ServerMessage::Fullstate(Box::new(
+                crate::fullstate::Fullstate::parse_body(lx, warnings)?,
+            )),
             other => return Err(lx.err_at(hstart, ErrorKind::UnknownMessage(latin1(other)))),
         };
         lx.close()?;
@@ -739,15 +734,7 @@ impl ServerMessage {
                 write_int(out, i64::from(*max));
                 out.extend_from_slice(b"))");
             }
-            ServerMessage::Fullstate { time, body } => {
-                out.extend_from_slice(b"(fullstate ");
-                write_int(out, i64::from(*time));
-                if !body.is_empty() {
-                    out.push(b' ');
-                    to_latin1(body, out);
-                }
-                out.push(b')');
-            }
+            ServerMessage::Fullstate(f) => f.write(out),
         }
     }
 
