@@ -351,6 +351,11 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
     }
     let pass = best_pass(w, st);
     let pressed = pressure < 3.5;
+    // Pressed within range of their goal, a shot is worth more than losing the ball.
+    if pressed && to_goal < 25.0 && pass.is_none() {
+        d.label = "shoot";
+        return Shoot::new().execute(w);
+    }
     // Under pressure: pass if anyone is free, else clear from our half or dribble away.
     // Free: pass when a teammate is much better placed, else carry the ball forward.
     // Near their goal, a pass that leaves a teammate closer to goal and free is worth
