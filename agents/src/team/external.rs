@@ -342,9 +342,9 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         d.label = "shoot";
         return Shoot::new().execute(w);
     }
-    if to_goal < 20.0
+    if to_goal < 24.0
         && let Some(t) = shoot::best_target(w)
-        && t.score_deg > 4.0
+        && t.score_deg > 3.0
     {
         d.label = "shoot";
         return Shoot::new().execute(w);
