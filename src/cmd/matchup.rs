@@ -5,6 +5,11 @@
 //! left team then right team); shows progress; prints the result line
 //! `RESULT left=NAME right=NAME score=L-R cycles=N`; and writes the logs to `./logs/`.
 //! `--games N` plays N games with consecutive seeds and prints a summary table.
+//! Each flexible team has its coach (`lockerroom coach`, a child process like the
+//! players, connected to the server's online-coach port); `--left-second-half B.toml`
+//! pushes B to the left coach during the first half, so the team adopts it at the
+//! second-half kick-off, and one `ADOPTED team=NAME agreement=VERSION players=K/11
+//! by_cycle=N` line per team and agreement follows the result line.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -60,6 +65,16 @@ pub struct Args {
     pub record: Option<PathBuf>,
     #[command(flatten)]
     pub shaping: ShapingFlags,
+    /// The left team's second-half agreement (a file or a shipped name): pushed to its
+    /// coach during the first half and adopted at the second-half kick-off (needs --comms bus).
+    #[arg(long)]
+    pub left_second_half: Option<PathBuf>,
+    /// As --left-second-half, for the right team.
+    #[arg(long)]
+    pub right_second_half: Option<PathBuf>,
+    /// Play without the two coaches.
+    #[arg(long, conflicts_with_all = ["left_second_half", "right_second_half"])]
+    pub no_coach: bool,
 }
 
 /// The in-play shaping flags passed to every player (see `lockerroom player --help`).
@@ -148,6 +163,25 @@ pub fn run(args: Args) -> Result<()> {
     }
     let left = side(&args.left_name, args.left.as_ref())?;
     let right = side(&args.right_name, args.right.as_ref())?;
+    for (s, second) in [
+        (&left, &args.left_second_half),
+        (&right, &args.right_second_half),
+    ] {
+        if let Some(p) = second {
+            if args.comms != "bus" {
+                bail!("a second-half agreement travels on the bus: use --comms bus");
+            }
+            if s.rigid || s.idle {
+                bail!(
+                    "{} has no coach (rigid or idle) to push a second-half agreement to",
+                    s.name
+                );
+            }
+            // Validate now, with file:line errors, before anything starts.
+            super::player::load_agreement(Some(p))
+                .with_context(|| format!("second-half agreement for {}", s.name))?;
+        }
+    }
     std::fs::create_dir_all(&args.logs)
         .with_context(|| format!("creating {}", args.logs.display()))?;
     if let Some(dir) = &args.record {
@@ -160,8 +194,11 @@ pub fn run(args: Args) -> Result<()> {
     let mut results = Vec::new();
     for g in 0..args.games {
         let seed = args.seed + u64::from(g);
-        let r = rt.block_on(play_one(&args, &left, &right, seed))?;
+        let (r, adopted) = rt.block_on(play_one(&args, &left, &right, seed))?;
         println!("{}", r.result_line());
+        for line in adopted {
+            println!("{line}");
+        }
         results.push((seed, r));
     }
     if args.games > 1 {
@@ -203,7 +240,12 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     Ok(config)
 }
 
-async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<MatchResult> {
+async fn play_one(
+    args: &Args,
+    left: &Side,
+    right: &Side,
+    seed: u64,
+) -> Result<(MatchResult, Vec<String>)> {
     let config = server_config(args, seed)?;
     // The server writes the game and text logs (rcssserver's .rcg/.rcl) and, with
     // --watch, feeds the web monitor.
@@ -224,10 +266,11 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
     let server = server::log::bind(config, frames)
         .await
         .context("starting the embedded server")?;
-    let (port, _, _) = server.ports();
+    let (port, _, olcoach_port) = server.ports();
 
     // The bus: an embedded router, the players as its clients (comes up in ~20 ms).
     let mut router = None;
+    let mut endpoint = None;
     let mut bus_args: Vec<String> = vec![
         "--comms".into(),
         args.comms.clone(),
@@ -235,9 +278,9 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
         seed.to_string(),
     ];
     if args.comms == "bus" {
-        let endpoint = format!("tcp/127.0.0.1:{}", free_tcp_port()?);
+        let ep = format!("tcp/127.0.0.1:{}", free_tcp_port()?);
         router = Some(
-            bus::router::start(&endpoint)
+            bus::router::start(&ep)
                 .await
                 .map_err(|e| anyhow!("bus router: {e}"))?,
         );
@@ -245,12 +288,15 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
             "--bus-mode".into(),
             "client".into(),
             "--bus-connect".into(),
-            endpoint,
+            ep.clone(),
         ]);
+        endpoint = Some(ep);
     }
     bus_args.extend(args.shaping.args());
 
-    let spec = |s: &Side| -> Result<TeamSpec> {
+    // One key per team, shared by its players and its coach.
+    let (lkey, rkey) = (supervise::random_key()?, supervise::random_key()?);
+    let spec = |s: &Side, key: &str| -> Result<TeamSpec> {
         Ok(TeamSpec {
             team: s.name.clone(),
             host: "127.0.0.1".into(),
@@ -259,12 +305,54 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
             rigid: s.rigid,
             idle: s.idle,
             extra: bus_args.clone(),
-            env: vec![("LOCKERROOM_TEAM_KEY".into(), supervise::random_key()?)],
+            env: vec![("LOCKERROOM_TEAM_KEY".into(), key.to_owned())],
             players: 11,
             record_dir: args.record.clone(),
         })
     };
-    let (lspec, rspec) = (spec(left)?, spec(right)?);
+    let (lspec, rspec) = (spec(left, &lkey)?, spec(right, &rkey)?);
+    // The coaches: before the players, so each is on the bus (with the second-half
+    // agreement pushed) when its team arrives; the server takes a coach once its team
+    // has a player.
+    let coach_spec =
+        |s: &Side, key: &str, second: &Option<PathBuf>| coach::match_support::MatchCoachSpec {
+            team: s.name.clone(),
+            host: "127.0.0.1".into(),
+            olcoach_port,
+            trainer_port: None,
+            agreement: s.agreement.clone(),
+            second_half: second.clone(),
+            bus_endpoint: endpoint.clone(),
+            team_key: key.to_owned(),
+            comms: if args.comms == "bus" {
+                "bus".into()
+            } else {
+                "server".into()
+            },
+            shaping_args: args.shaping.args(),
+            state_file: Some(args.logs.join(format!("coach-{}-{seed}.json", s.name))),
+            verbose: 0,
+            exe: None,
+        };
+    let mut coaches = Vec::new();
+    if !args.no_coach && args.comms != "none" {
+        for (s, key, second) in [
+            (left, &lkey, &args.left_second_half),
+            (right, &rkey, &args.right_second_half),
+        ] {
+            if s.rigid || s.idle {
+                continue;
+            }
+            let cs = coach_spec(s, key, second);
+            if let Some(f) = &cs.state_file {
+                let _ = std::fs::remove_file(f);
+            }
+            let c = coach::match_support::MatchCoach::start(cs)
+                .await
+                .map_err(|e| anyhow!("the coach of {}: {e}", s.name))?;
+            coaches.push(c);
+        }
+    }
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -283,6 +371,11 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
     let start = Instant::now();
     let mut lp: Vec<PlayerProc> = supervise::start_team(&lspec).await?;
     let mut rp: Vec<PlayerProc> = supervise::start_team(&rspec).await?;
+    for c in &coaches {
+        if !c.wait_connected(Duration::from_secs(5)).await {
+            tracing::warn!("a coach is not connected to the server yet");
+        }
+    }
     bar.set_message(format!(
         "seed {seed}: {} vs {} playing",
         lspec.team, rspec.team
@@ -302,6 +395,9 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
             _ = tokio::time::sleep(Duration::from_millis(500)) => {
                 let a = supervise::supervise_once(&lspec, &mut lp, false).await;
                 let b = supervise::supervise_once(&rspec, &mut rp, false).await;
+                for c in coaches.iter_mut() {
+                    c.supervise(false).await;
+                }
                 bar.set_message(format!("seed {seed}: {} vs {}, {a}+{b} players running", lspec.team, rspec.team));
             }
         }
@@ -309,11 +405,15 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<M
     bar.finish_and_clear();
     supervise::stop_all(&mut lp, Duration::from_secs(2)).await;
     supervise::stop_all(&mut rp, Duration::from_secs(2)).await;
+    let mut adopted = Vec::new();
+    for c in coaches {
+        adopted.extend(c.finish(Duration::from_secs(3)).await);
+    }
     if let Some(r) = router {
         let _ = r.close().await;
     }
     tracing::info!(wall = ?start.elapsed(), cycles = result.cycles, "match over");
-    Ok(result)
+    Ok((result, adopted))
 }
 
 fn print_table(left: &Side, right: &Side, results: &[(u64, MatchResult)]) {
