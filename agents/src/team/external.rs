@@ -349,6 +349,18 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         d.label = "shoot";
         return Shoot::new().execute(w);
     }
+    // A through ball into the space behind their back line, for a forward to run onto:
+    // the way past a deep defence (and the only way to shoot from close range).
+    if to_goal < 45.0
+        && let Some((unum, target)) = best_through_pass(w)
+    {
+        d.label = "through-pass";
+        d.passed_to = Some((unum, target));
+        let o = KickTo::new(target, KickSpeed::Arrival(0.8)).execute(w);
+        if o.is_act() {
+            return o;
+        }
+    }
     let pass = best_pass(w, st);
     let pressed = pressure < 3.5;
     // Pressed within range of their goal, a shot is worth more than losing the ball.
@@ -492,6 +504,85 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
         }
     }
     best.map(|(score, u, p)| (u, p, score))
+}
+
+/// A pass into space: for each teammate ahead of me and onside, points 5 to 13 m
+/// further toward their goal. The pass is on when the teammate gets there no later than
+/// three cycles after the ball (arriving at 0.8 m/s) and every opponent needs more
+/// cycles than both; nothing may cut the ball's path. The point nearest their goal
+/// wins.
+fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
+    let me = w.me().pos;
+    let my_x = w.to_ours(me).x;
+    let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
+    let sp = &w.params().server;
+    let opponents: Vec<Vec2> = w
+        .opponents()
+        .filter(|o| o.confidence() > 0.2)
+        .map(|o| o.pos.value)
+        .collect();
+    let goal = w.their_goal();
+    let mut best: Option<(f64, u8, Vec2)> = None;
+    for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
+        let Some(unum) = t.unum else { continue };
+        let tp = t.pos.value;
+        let tx = w.to_ours(tp).x;
+        if tx < my_x || tx > offside_x {
+            continue;
+        }
+        for ahead in [4.0, 7.0, 10.0, 14.0] {
+            let ours_target = w.to_ours(tp) + Vec2::new(ahead, 0.0);
+            if ours_target.x > 49.0 || ours_target.y.abs() > 30.0 {
+                continue;
+            }
+            let target = w.from_ours(ours_target);
+            let len = dist(target, me);
+            if !(6.0..40.0).contains(&len) {
+                continue;
+            }
+            let v0 = crate::world::motion::ball_first_speed_for(sp, len, 0.8);
+            if v0 > sp.ball_speed_max {
+                continue;
+            }
+            let Some(ball_cycles) = crate::world::motion::ball_cycles_to_travel(sp, v0, len) else {
+                continue;
+            };
+            let receiver_cycles = (dist(tp, target) / 1.0).ceil() as u32 + 1;
+            if receiver_cycles > ball_cycles + 3 {
+                continue;
+            }
+            let arrive = ball_cycles.max(receiver_cycles);
+            let contested = opponents
+                .iter()
+                .any(|o| ((dist(*o, target) - 1.0).max(0.0) / 1.0).ceil() as u32 <= arrive);
+            if contested {
+                continue;
+            }
+            // Nothing cuts the path on the way.
+            let dir = (target - me) / len;
+            let (mut pos, mut v, mut travelled, mut cycle) = (me, v0, 0.0, 0u32);
+            let mut safe = true;
+            while travelled < len && cycle < 60 {
+                cycle += 1;
+                pos += dir * v;
+                travelled += v;
+                v *= sp.ball_decay;
+                let reach = 1.0 + f64::from(cycle.saturating_sub(1));
+                if opponents.iter().any(|o| dist(*o, pos) <= reach) {
+                    safe = false;
+                    break;
+                }
+            }
+            if !safe {
+                continue;
+            }
+            let score = -dist(target, goal);
+            if best.as_ref().is_none_or(|b| score > b.0) {
+                best = Some((score, unum, target));
+            }
+        }
+    }
+    best.map(|(_, u, p)| (u, p))
 }
 
 fn goalie_play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
