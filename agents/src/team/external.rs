@@ -508,8 +508,8 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
 
 /// A pass into space: for each teammate ahead of me and onside, points 5 to 13 m
 /// further toward their goal. The pass is on when the teammate gets there no later than
-/// three cycles after the ball (arriving at 0.8 m/s) and every opponent needs more
-/// cycles than both; nothing may cut the ball's path. The point nearest their goal
+/// two cycles after the ball (arriving at 0.8 m/s) and every opponent needs at least two
+/// cycles more than both; nothing may cut the ball's path. The point nearest their goal
 /// wins.
 fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
     let me = w.me().pos;
@@ -530,7 +530,7 @@ fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
         if tx < my_x || tx > offside_x {
             continue;
         }
-        for ahead in [4.0, 7.0, 10.0, 14.0] {
+        for ahead in [5.0, 9.0, 13.0] {
             let ours_target = w.to_ours(tp) + Vec2::new(ahead, 0.0);
             if ours_target.x > 49.0 || ours_target.y.abs() > 30.0 {
                 continue;
@@ -548,13 +548,13 @@ fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
                 continue;
             };
             let receiver_cycles = (dist(tp, target) / 1.0).ceil() as u32 + 1;
-            if receiver_cycles > ball_cycles + 3 {
+            if receiver_cycles > ball_cycles + 2 {
                 continue;
             }
             let arrive = ball_cycles.max(receiver_cycles);
             let contested = opponents
                 .iter()
-                .any(|o| ((dist(*o, target) - 1.0).max(0.0) / 1.0).ceil() as u32 <= arrive);
+                .any(|o| ((dist(*o, target) - 1.0).max(0.0) / 1.0).ceil() as u32 <= arrive + 2);
             if contested {
                 continue;
             }
