@@ -350,8 +350,15 @@ fn flexible_spot(
     };
     // Forwards stay up when the ball is behind them, ready for the counter-attack; the
     // rest of the team drops with the ball.
-    let pull_x = if p.home.x > -12.0 && ball.x < p.home.x { pull * 0.4 } else { pull };
-    let mut wanted = Point::new(p.home.x + pull_x * (ball.x - p.home.x), p.home.y + pull * (ball.y - p.home.y));
+    let pull_x = if p.home.x > -12.0 && ball.x < p.home.x {
+        pull * 0.4
+    } else {
+        pull
+    };
+    let mut wanted = Point::new(
+        p.home.x + pull_x * (ball.x - p.home.x),
+        p.home.y + pull * (ball.y - p.home.y),
+    );
     if our_ball && !goalie {
         // In possession the team moves up: how far ahead of the ball each line plays,
         // by its home depth (forwards ahead to receive, midfield level, the back line
