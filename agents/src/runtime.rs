@@ -112,6 +112,11 @@ struct Comm {
     last_intent: Option<(bool, u32)>,
     last_ball_report: u32,
     last_telemetry: Option<(u32, String, String)>,
+    /// A formation switch heard from our online coach as freeform text (rule-compliant
+    /// mode), for the next cycle's inbox.
+    heard_switch: Option<config::FormationSwitch>,
+    /// The agreement version whose shaping the bus was last set up for.
+    shaped_for: String,
 }
 
 /// Run one player until the match ends or the server goes away.
@@ -136,6 +141,10 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
         );
         let _ = out.flush();
     }
+    // Declare the coach language versions we understand, so rcssserver delivers our
+    // online coach's messages instead of `(unsupported_clang)`.
+    conn.send_player(&[bridge::PlayerCommand::Clang { min: 7, max: 16 }])
+        .await?;
     let mut world = WorldState::new(WorldConfig {
         team_name: opts.team.clone(),
         goalie: opts.goalie,
@@ -149,6 +158,8 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
         last_intent: None,
         last_ball_report: 0,
         last_telemetry: None,
+        heard_switch: None,
+        shaped_for: String::new(),
     };
     match &opts.comms {
         Comms::None => {}
@@ -243,6 +254,22 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
             && let Ok(from) = bus::Unum::new(*from)
         {
             say.handle_hear(*time, from, text, None);
+        }
+        // Rule-compliant mode: our online coach's formation switches come as freeform text.
+        if let ServerMessage::Hear {
+            heard:
+                bridge::server_msg::Heard::OnlineCoach {
+                    side,
+                    msg: bridge::server_msg::CoachMsg::Freeform(text),
+                },
+            ..
+        } = &msg
+            && Some(*side) == agent.world.me().side
+        {
+            match bus::freeform::decode_switch(text) {
+                Ok(sw) => comm.heard_switch = Some(sw),
+                Err(e) => tracing::debug!(error = %e, "coach freeform that is not a switch"),
+            }
         }
         agent.world.handle_message(&msg);
         let act = match &msg {
@@ -345,6 +372,12 @@ async fn cycle(
             }
         }
     }
+    if let Some(sw) = comm.heard_switch.take()
+        && (sw.agreement_version == agent.internal.agreement_version
+            || agent.locker().pending_version() == Some(sw.agreement_version.as_str()))
+    {
+        inbox.formation_switch = Some((sw.formation, sw.effective_cycle));
+    }
     if let Some(s) = comm.say.as_mut() {
         s.set_position(Some(to_f32(me_pos)));
         heard.extend(Transport::receive(s, cycle));
@@ -388,6 +421,18 @@ async fn cycle(
     }
 
     let (decision, outgoing) = agent.decide(inbox);
+    // A newly adopted agreement may change which stoppages count as sync points.
+    if comm.shaped_for != agent.internal.agreement_version {
+        comm.shaped_for = agent.internal.agreement_version.clone();
+        let flag = agent
+            .locker()
+            .current()
+            .protocol()
+            .stoppages_are_sync_points;
+        if let Some(b) = comm.bus.as_mut() {
+            b.set_stoppages_are_sync_points(flag);
+        }
+    }
     let mut cmds = decision.commands.clone();
 
     // Tell teammates.

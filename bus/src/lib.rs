@@ -13,6 +13,7 @@
 //! - [`verify`]: the receiving checks in order (header, tag, body, key, replay).
 //! - [`shaping`]: the pure, seeded PTS shaper (no I/O, no clock) and the named profiles.
 //! - [`counters`]: sent, delivered and dropped-by-reason counters.
+//! - [`freeform`]: formation switches as the coach's freeform text (rule-compliant mode).
 //! - [`say`]: in-play [`say::TeamMessage`]s and the 10-character say codec.
 //! - [`transport`]: the [`transport::Transport`] trait and the sans-io server-say
 //!   transport.
@@ -31,6 +32,7 @@ pub mod auth;
 pub mod counters;
 pub mod envelope;
 pub mod error;
+pub mod freeform;
 pub mod keys;
 pub mod messages;
 pub mod replay;
