@@ -64,12 +64,12 @@ impl Proc {
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
-        if std::env::var_os("RUST_LOG").is_none() {
-            c.env(
-                "RUST_LOG",
-                "warn,coach=info,lockerroom=info,agents::team=info",
-            );
-        }
+        // The tests read the children's info lines (the server's ports, the coach's
+        // refusals), so the level is the harness's, whatever RUST_LOG the run has.
+        c.env(
+            "RUST_LOG",
+            "warn,coach=info,lockerroom=info,agents::team=info",
+        );
         for (k, v) in env {
             c.env(k, v);
         }
