@@ -276,12 +276,38 @@ fn role_switch_when_far_from_home_near_another_position() {
     assert!(st.position_map.is_bijection());
 }
 
+/// A switch heard late must not be undone by the swapped-out player's heartbeat sent
+/// before it heard the switch; a later heartbeat repairs a map that missed the switch.
+#[test]
+fn position_claims_repair_lost_switches_but_never_undo_newer_ones() {
+    // Player 7 missed 6's switch into position 7 at cycle 100: its map is the identity.
+    let mut missed = PositionMap::default();
+    // 6's heartbeat at cycle 120 says it holds 7: 7 moves to 6's old position.
+    assert!(missed.claim(6, 7, 120));
+    assert_eq!(missed.position_of(6), 7);
+    assert_eq!(missed.position_of(7), 6);
+    // A third player heard the switch at cycle 100 ...
+    let mut heard = PositionMap::default();
+    assert!(heard.swap_into_at(6, 7, 100));
+    // ... then 7's heartbeat from cycle 101, sent before 7 heard the switch: stale.
+    assert!(!heard.claim(7, 7, 101));
+    assert_eq!(heard.position_of(6), 7);
+    // Much later, a claim moves positions again.
+    assert!(heard.claim(7, 7, 200));
+    assert_eq!(heard.position_of(7), 7);
+    assert!(heard.is_bijection() && missed.is_bijection());
+}
+
 proptest! {
     #[test]
-    fn the_position_map_is_always_a_bijection(swaps in proptest::collection::vec((0u8..14, 0u8..14), 0..40)) {
+    fn the_position_map_is_always_a_bijection(swaps in proptest::collection::vec((0u8..14, 0u8..14, 0u32..500, any::<bool>()), 0..40)) {
         let mut m = PositionMap::default();
-        for (u, p) in swaps {
-            m.swap_into(u, p);
+        for (u, p, cycle, claim) in swaps {
+            if claim {
+                m.claim(u, p, cycle);
+            } else {
+                m.swap_into_at(u, p, cycle);
+            }
             prop_assert!(m.is_bijection());
             prop_assert_eq!(m.position_of(1), 1, "the goalie keeps position 1");
         }

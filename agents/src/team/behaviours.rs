@@ -17,7 +17,8 @@ use super::situation::{Phase, Situation};
 /// Messages for teammates that the internal behaviours want sent.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outgoing {
-    /// I take `position`; `swap_with` takes mine.
+    /// I take `position`; `swap_with` takes mine. Without `swap_with`, a claim: the
+    /// position I hold now, re-announced (see `PositionMap`).
     RoleSwitch { position: u8, swap_with: Option<u8> },
     /// (As captain) `marker` marks opponent `opponent`.
     Mark { marker: u8, opponent: u8 },
@@ -43,6 +44,9 @@ const SHIFT_PULL: f64 = 0.45;
 const CHASE_PULL: f64 = 0.8;
 /// A player announces a role switch only this often.
 const ROLE_SWITCH_PERIOD: u32 = 30;
+/// Every player re-announces the position it holds this often (staggered by uniform
+/// number), so the team's position maps agree again after a lost announcement.
+const POSITION_CLAIM_PERIOD: u32 = 20;
 /// A captain re-sends marking assignments this often.
 const MARK_PERIOD: u32 = 10;
 /// Marks older than this are forgotten.
@@ -134,11 +138,25 @@ pub fn run(
         let mut switches = inbox.role_switches;
         // Conflicts resolve by rule: older switches first, then the lower uniform number.
         switches.sort_by_key(|&(from, _, _, cycle)| (cycle, from));
-        for (from, position, _swap_with, _cycle) in switches {
-            st.position_map.swap_into(from, position);
+        for (from, position, swap_with, cycle) in switches {
+            if swap_with.is_some() {
+                st.position_map.swap_into_at(from, position, cycle);
+            } else {
+                st.position_map.claim(from, position, cycle);
+            }
         }
         if let Some(sw) = consider_role_switch(sit, st, formation) {
             out.push(sw);
+        } else if sit.phase == Phase::PlayOn
+            && !st.goalie
+            && (sit.cycle + 3 * u32::from(st.unum)) % POSITION_CLAIM_PERIOD == 0
+        {
+            // The heartbeat: my position as I hold it, so a teammate who missed a switch
+            // catches up (see `PositionMap`).
+            out.push(Outgoing::RoleSwitch {
+                position: st.position_map.position_of(st.unum),
+                swap_with: None,
+            });
         }
     }
 
@@ -486,7 +504,7 @@ fn consider_role_switch(
         }
     }
     let (pos, holder, _) = best?;
-    st.position_map.swap_into(st.unum, pos);
+    st.position_map.swap_into_at(st.unum, pos, sit.cycle);
     st.memory.last_role_switch = Some(sit.cycle);
     Some(Outgoing::RoleSwitch {
         position: pos,

@@ -33,11 +33,24 @@ pub enum FormationSource {
 /// Which formation position each teammate holds: a bijection between uniform numbers
 /// 1..=11 and positions 1..=11. Starts as the identity (the locker-room convention:
 /// player N plays position N).
+///
+/// Under rcssserver's hear capacity (one teammate message per listener per cycle) a
+/// role-switch announcement is often not heard, and two players then believe they hold
+/// the same position. So every player also re-announces the position it holds now and
+/// then (a *claim*), and the map remembers when each position last changed hands: a
+/// claim older than that change (plus the say latency) is stale and ignored, so a
+/// player's heartbeat sent before it heard a switch cannot undo the switch.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PositionMap {
     /// `by_unum[u]` is the position of uniform number `u` (index 0 unused).
     by_unum: [u8; 12],
+    /// `changed_at[p]`: the cycle position `p` last changed hands (0: never).
+    changed_at: [u32; 12],
 }
+
+/// A claim must be this many cycles newer than the last change of the positions it
+/// touches (a say is heard a cycle later; the bus may add a cycle or two of jitter).
+pub const CLAIM_MARGIN: u32 = 5;
 
 impl Default for PositionMap {
     fn default() -> Self {
@@ -45,7 +58,10 @@ impl Default for PositionMap {
         for (u, p) in by_unum.iter_mut().enumerate() {
             *p = u as u8;
         }
-        PositionMap { by_unum }
+        PositionMap {
+            by_unum,
+            changed_at: [0; 12],
+        }
     }
 }
 
@@ -75,6 +91,35 @@ impl PositionMap {
         }
         self.by_unum[usize::from(unum)] = position;
         true
+    }
+
+    /// [`Self::swap_into`], remembering that both positions changed hands at `cycle`.
+    pub fn swap_into_at(&mut self, unum: u8, position: u8, cycle: u32) -> bool {
+        let old = self.position_of(unum);
+        if !self.swap_into(unum, position) {
+            return false;
+        }
+        for p in [old, position] {
+            if let Some(c) = self.changed_at.get_mut(usize::from(p)) {
+                *c = (*c).max(cycle);
+            }
+        }
+        true
+    }
+
+    /// A teammate's claim, made at `cycle`, that it holds `position`: applied as a swap
+    /// unless either position involved changed hands since (within [`CLAIM_MARGIN`]).
+    pub fn claim(&mut self, unum: u8, position: u8, cycle: u32) -> bool {
+        if !(2..=11).contains(&unum) || !(2..=11).contains(&position) {
+            return false;
+        }
+        let old = self.position_of(unum);
+        let stale = [old, position].iter().any(|&p| {
+            self.changed_at
+                .get(usize::from(p))
+                .is_some_and(|&c| c > 0 && cycle <= c + CLAIM_MARGIN)
+        });
+        !stale && self.swap_into_at(unum, position, cycle)
     }
 
     /// Every uniform number with its position.
