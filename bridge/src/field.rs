@@ -43,26 +43,50 @@ const fn pack(name: &[u8]) -> u64 {
     k
 }
 
-/// Every landmark's packed name, sorted, for a binary search. Built at compile time.
-static TABLE: [(u64, Landmark); 55] = {
-    let mut t = [(0u64, Landmark::FC); 55];
+/// The multiplier of the landmark hash: `(key * LANDMARK_MAGIC) >> 57` gives each of
+/// the 55 packed names its own slot of 128 (found by a search offline; the table below
+/// fails to compile if it ever stops being collision free). A see names up to ~40
+/// landmarks, so one multiply and one compare each beats a six-step binary search.
+const LANDMARK_MAGIC: u64 = 0xf14a_f9e7_f757_1035;
+
+#[inline(always)]
+const fn slot(key: u64) -> usize {
+    (key.wrapping_mul(LANDMARK_MAGIC) >> 57) as usize
+}
+
+/// One slot: the packed name, its length (0 marks an empty slot; the length also tells
+/// `f c` from `f c\0`, which pack alike) and the landmark.
+#[derive(Clone, Copy)]
+struct Slot {
+    key: u64,
+    len: u8,
+    landmark: Landmark,
+}
+
+/// Every landmark by the hash of its packed name. Built at compile time.
+static TABLE: [Slot; 128] = {
+    let mut t = [Slot {
+        key: 0,
+        len: 0,
+        landmark: Landmark::FC,
+    }; 128];
     let mut i = 0;
-    while i < 55 {
+    while i < Landmark::ALL.len() {
         let l = Landmark::ALL[i];
-        t[i] = (pack(l.name().as_bytes()), l);
+        let name = l.name().as_bytes();
+        assert!(name.len() <= 8, "landmark names fit a u64");
+        let k = pack(name);
+        let s = slot(k);
+        assert!(
+            t[s].len == 0,
+            "LANDMARK_MAGIC no longer separates the landmarks"
+        );
+        t[s] = Slot {
+            key: k,
+            len: name.len() as u8,
+            landmark: l,
+        };
         i += 1;
-    }
-    // Insertion sort (const context).
-    let mut j = 1;
-    while j < 55 {
-        let mut k = j;
-        while k > 0 && t[k - 1].0 > t[k].0 {
-            let tmp = t[k - 1];
-            t[k - 1] = t[k];
-            t[k] = tmp;
-            k -= 1;
-        }
-        j += 1;
     }
     t
 };
@@ -77,11 +101,15 @@ impl Landmark {
         }
         let mut buf = [0u8; 8];
         buf[..name.len()].copy_from_slice(name);
-        let k = u64::from_le_bytes(buf);
-        TABLE
-            .binary_search_by_key(&k, |e| e.0)
-            .ok()
-            .map(|i| TABLE[i].1)
+        Self::from_packed(u64::from_le_bytes(buf), name.len())
+    }
+
+    /// Look a landmark up by its name's `len` (1..=8) bytes packed little endian into
+    /// `key`, the higher bytes zero (the see decoder loads the name as one word).
+    #[inline(always)]
+    pub(crate) fn from_packed(key: u64, len: usize) -> Option<Landmark> {
+        let s = &TABLE[slot(key)];
+        (s.key == key && usize::from(s.len) == len && len != 0).then_some(s.landmark)
     }
 
     pub fn is_goal(self) -> bool {
@@ -140,5 +168,9 @@ mod tests {
         }
         assert_eq!(Landmark::from_name(b"f x"), None);
         assert_eq!(Landmark::from_name(b"f t r 100"), None);
+        assert_eq!(Landmark::from_name(b"f c\0"), None);
+        assert_eq!(Landmark::from_name(b""), None);
+        assert_eq!(Landmark::from_name(b"\0"), None);
+        assert_eq!(Landmark::from_packed(0, 0), None);
     }
 }

@@ -149,7 +149,7 @@ pub fn run(
             out.push(sw);
         } else if sit.phase == Phase::PlayOn
             && !st.goalie
-            && (sit.cycle + 3 * u32::from(st.unum)) % POSITION_CLAIM_PERIOD == 0
+            && (sit.cycle + 3 * u32::from(st.unum)).is_multiple_of(POSITION_CLAIM_PERIOD)
         {
             // The heartbeat: my position as I hold it, so a teammate who missed a switch
             // catches up (see `PositionMap`).
