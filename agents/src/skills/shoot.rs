@@ -14,6 +14,50 @@ pub struct ShotTarget {
     /// The smallest angle (degrees, from the ball) between the shot line and an
     /// opponent in front of the goal (the goalie counts double): larger is safer.
     pub score_deg: f64,
+    /// How many metres the fastest opponent is short of the shot's path when the ball
+    /// passes (the goalie's catch reach counted): positive, nobody gets there in time.
+    /// From [`shot_margin`].
+    pub margin: f64,
+}
+
+/// The speed a shot leaves with, m/cycle: at most `ball_speed_max`, and what one full
+/// kick gives a well-placed ball (`maxpower * kick_power_rate`, 100 * 0.027 = 2.7 with
+/// rcssserver's defaults).
+fn shot_speed(w: &WorldState) -> f64 {
+    let sp = &w.params().server;
+    sp.ball_speed_max
+        .min(sp.maxpower * w.me().ptype.kick_power_rate)
+}
+
+/// Can an opponent stop a shot from `b` to `t` leaving at `v0`? The ball is stepped by
+/// the server's motion model (its speed decays by `ball_decay` each cycle; rcssserver
+/// manual, "Movement Model"); an opponent covers `player_speed_max` a cycle after one
+/// cycle to react, plus its reach: the goalie's catch reach (`catchable_area_l` along,
+/// half of `catchable_area_w` across) or the kickable area. Returns the smallest
+/// distance-minus-reach over the ball's path until it crosses the goal line.
+pub fn shot_margin(w: &WorldState, b: Vec2, t: Vec2, v0: f64) -> f64 {
+    let sp = &w.params().server;
+    let len = (t - b).norm();
+    if len < 1e-6 {
+        return 0.0;
+    }
+    let dir = (t - b) / len;
+    let catch_reach = sp.catchable_area_l.hypot(sp.catchable_area_w * 0.5);
+    let kick_reach = sp.kickable_margin + sp.player_size + sp.ball_size;
+    let (mut pos, mut v, mut travelled, mut n) = (b, v0, 0.0, 0u32);
+    let mut margin = f64::INFINITY;
+    while travelled < len && n < 50 {
+        n += 1;
+        pos += dir * v;
+        travelled += v;
+        v *= sp.ball_decay;
+        for o in w.opponents().filter(|o| o.confidence() > 0.1) {
+            let reach = if o.goalie { catch_reach } else { kick_reach };
+            let can = reach + sp.player_speed_max * f64::from(n.saturating_sub(1));
+            margin = margin.min((o.pos.value - pos).norm() - can);
+        }
+    }
+    margin
 }
 
 /// The best point of their goal to shoot at: along the goal mouth (0.7 m inside the
@@ -24,6 +68,7 @@ pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
     let goal = w.their_goal();
     let half = w.field().goal_half_width - 0.7;
     let s = w.our_sign();
+    let v0 = shot_speed(w);
     let mut best: Option<ShotTarget> = None;
     let steps = 16;
     for i in 0..=steps {
@@ -44,10 +89,18 @@ pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
         }
         // Ties: the corner (far from the centre) is harder for a goalie to reach.
         let score = score + 0.01 * y.abs();
-        if best.is_none_or(|bt| score > bt.score_deg) {
+        // The point the goalie and the others are furthest from reaching in time wins;
+        // the angle breaks ties.
+        let margin = shot_margin(w, b, t, v0);
+        let better = |bt: &ShotTarget| {
+            margin > bt.margin + 1e-9
+                || ((margin - bt.margin).abs() <= 1e-9 && score > bt.score_deg)
+        };
+        if best.as_ref().is_none_or(better) {
             best = Some(ShotTarget {
                 point: t,
                 score_deg: score,
+                margin,
             });
         }
     }
