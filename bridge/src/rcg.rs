@@ -586,7 +586,13 @@ fn params(
                         None => return c.err(RcgErrorKind::Truncated),
                     }
                 } else {
-                    c.need("a parameter value")?
+                    let v = c.need("a parameter value")?;
+                    // A stray quote inside a bare value: rcssserver never writes one, and
+                    // no encoding of it (strings are quoted, unescaped) reads back.
+                    if v.contains(&b'"') {
+                        return Err((at, RcgErrorKind::BadParam(key)));
+                    }
+                    v
                 };
                 if known(&key) {
                     if !set(&key, value) {
