@@ -396,6 +396,35 @@ fn dribble_kicks_ahead_or_follows() {
     ));
 }
 
+/// A dribble never spends cycles kicking a ball it need not kick: one already rolling
+/// its way is run after, and facing away from the lane with a still ball it turns
+/// first (rcssserver takes one body command a cycle).
+#[test]
+fn dribble_runs_after_a_rolling_ball_and_turns_before_kicking() {
+    // Kicked last cycle: 0.9 m/cycle along the lane, still within reach.
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(0.6, 0.0),
+        v2(0.9, 0.0),
+    );
+    let o = Dribble::new(0.0).kick_distance(4.0).execute(&w);
+    assert!(
+        matches!(o.body(), Some(BodyCommand::Dash { .. })),
+        "a rolling ball is followed, not kicked: {o:?}"
+    );
+    // Facing backwards, the ball still at my feet, nobody near: turn to the lane.
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 170.0),
+        v2(0.5, 0.2),
+        Vec2::zeros(),
+    );
+    let o = Dribble::new(0.0).execute(&w);
+    assert!(
+        matches!(o.body(), Some(BodyCommand::Turn { .. })),
+        "facing away, a still ball: turn first: {o:?}"
+    );
+}
+
 #[test]
 fn kick_off_only_on_our_kick_off() {
     let mut w = with_ball(

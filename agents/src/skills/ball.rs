@@ -53,6 +53,31 @@ impl Dribble {
         // Facing away from the dribble: a short kick, so the turn that follows does not
         // lose the ball.
         let off = angle_diff(me.body, self.dir);
+        if off > 60.0 {
+            // Facing away: turn first while the ball stays within reach (its next
+            // position against mine, both by the motion model's decays), stop it if it
+            // would not. Kicking it around my body instead costs a cycle a kick and
+            // tends to leave the ball where the next kick must move it again.
+            let (b, bv) = w
+                .ball()
+                .map_or((me.pos, Vec2::zeros()), |b| (b.pos.value, b.vel_or_zero()));
+            let next_rel = (b + bv * sp.ball_decay) - (me.pos + me.vel * me.ptype.player_decay);
+            let reach = w.params().kickable_area(&me.ptype);
+            let free = w
+                .nearest_opponent_to(me.pos)
+                .is_none_or(|o| (o.pos.value - me.pos).norm() > 3.0);
+            if free
+                && (b + bv - me.pos - me.vel).norm() < reach * 0.8
+                && next_rel.norm() < reach * 0.8
+            {
+                let t = super::body::TurnTo::angle(self.dir).execute(w);
+                if t.is_act() {
+                    return t;
+                }
+            } else if free && bv.norm() > 0.2 {
+                return StopBall::new().execute(w);
+            }
+        }
         let d = if off > 60.0 {
             self.kick_distance.min(1.5)
         } else {
@@ -67,10 +92,28 @@ impl Dribble {
         let n = reach_point(sp, &mover, target, &cfg)
             .map_or(4, |p| p.cycles())
             .clamp(2, 20);
-        let dist = (target - w.ball().map_or(me.pos, |b| b.pos.value)).norm();
+        let ball = w.ball().map_or(me.pos, |b| b.pos.value);
+        let dist = (target - ball).norm();
         // v0 covering `dist` in n cycles: dist = v0 (1 - q^n) / (1 - q).
         let unit = ball_travel(sp, 1.0, n);
         let v0 = if unit > 0.0 { dist / unit } else { 1.0 };
+        // The ball already rolls ahead from my last kick: run after it. A cycle spent
+        // kicking is a cycle without a dash (rcssserver takes one body command a
+        // cycle), so kicking a ball that is still within reach every cycle stalls the
+        // dribble while opponents close in.
+        let bv = w.ball().map_or(Vec2::zeros(), |b| b.vel_or_zero());
+        let u = polar(1.0, self.dir);
+        if off <= 60.0
+            && bv.dot(&u) >= 0.6 * v0.max(0.5)
+            && angle_diff(dir_deg(bv), self.dir) < 25.0
+        {
+            let follow = super::body::GoTo::new(ball + bv * 2.0)
+                .tolerance(0.3)
+                .execute(w);
+            if follow.is_act() {
+                return follow;
+            }
+        }
         let kick = KickTo::new(target, KickSpeed::Initial(v0.min(sp.ball_speed_max))).max_kicks(2);
         match kick.execute(w) {
             Outcome::Act { body, .. } => Outcome::last(body),
