@@ -8,7 +8,6 @@ mod coach_harness;
 
 use std::time::{Duration, Instant};
 
-use bridge::PlayMode;
 use coach_harness::*;
 
 fn scripted_goal(shaping: Vec<String>, seed: u64) -> String {
@@ -20,31 +19,12 @@ fn scripted_goal(shaping: Vec<String>, seed: u64) -> String {
         ..Options::default()
     });
     g.wait_cycle(30, Duration::from_secs(60));
-    // Into the left goal (Alpha's), from just in front of it, during play.
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let goal_cycle = loop {
-        assert!(Instant::now() < deadline, "no goal scored");
-        let in_play =
-            g.trainer_log.lock().expect("log").modes.last().map(|m| m.1) == Some(PlayMode::PlayOn);
-        if in_play {
-            g.trainer(TrainerOrder::MoveBall {
-                x: -50.0,
-                y: 0.0,
-                vx: -2.5,
-                vy: 0.0,
-            });
-        }
-        std::thread::sleep(Duration::from_millis(100));
-        let log = g.trainer_log.lock().expect("log");
-        if let Some((c, side, _)) = log.goals.first() {
-            assert_eq!(
-                *side,
-                bridge::Side::Right,
-                "the goal counted for the wrong side"
-            );
-            break *c;
-        }
-    };
+    let (goal_cycle, side) = g.score_into_left_goal(Duration::from_secs(60));
+    assert_eq!(
+        side,
+        bridge::Side::Right,
+        "the goal counted for the wrong side"
+    );
     let result = g.wait_end(Duration::from_secs(300));
     let log = g.trainer_log.lock().expect("log");
     let ko = log
@@ -84,17 +64,6 @@ fn scripted_goal(shaping: Vec<String>, seed: u64) -> String {
 fn the_score_switches_the_whole_team_with_and_without_loss() {
     let t0 = Instant::now();
     let clean = scripted_goal(Vec::new(), 3);
-    let lossy: Vec<String> = [
-        "--shaping",
-        "lossy",
-        "--shaping-q",
-        "0.5",
-        "--shaping-rate",
-        "1/2",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let lossy = scripted_goal(lossy, 4);
+    let lossy = scripted_goal(lossy_shaping(), 4);
     eprintln!("{clean}; lossy: {lossy}; {:?}", t0.elapsed());
 }

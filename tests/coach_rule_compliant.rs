@@ -25,24 +25,7 @@ fn switches_travel_as_freeform_messages_outside_play_on() {
         ..Options::default()
     });
     g.wait_cycle(30, Duration::from_secs(60));
-    let deadline = Instant::now() + Duration::from_secs(60);
-    let goal = loop {
-        assert!(Instant::now() < deadline, "no goal scored");
-        let in_play =
-            g.trainer_log.lock().expect("log").modes.last().map(|m| m.1) == Some(PlayMode::PlayOn);
-        if in_play {
-            g.trainer(TrainerOrder::MoveBall {
-                x: -50.0,
-                y: 0.0,
-                vx: -2.5,
-                vy: 0.0,
-            });
-        }
-        std::thread::sleep(Duration::from_millis(100));
-        if let Some((c, _, _)) = g.trainer_log.lock().expect("log").goals.first() {
-            break *c;
-        }
-    };
+    let (goal, _) = g.score_into_left_goal(Duration::from_secs(60));
     let result = g.wait_end(Duration::from_secs(300));
     let heard = g.heard.lock().expect("heard").clone();
     let switches: Vec<_> = heard

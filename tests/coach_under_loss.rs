@@ -12,21 +12,10 @@ use coach_harness::*;
 #[test]
 fn every_player_adopts_at_the_kick_off_under_loss() {
     let t0 = Instant::now();
-    let lossy: Vec<String> = [
-        "--shaping",
-        "lossy",
-        "--shaping-q",
-        "0.5",
-        "--shaping-rate",
-        "1/2",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
     let mut g = Game::start(Options {
         trainer: true,
         server_extra: vec!["server::coach_w_referee=true".into()],
-        shaping: lossy,
+        shaping: lossy_shaping(),
         seed: 11,
         // Long halves: a push sent during play arrives well before half time.
         half_time_cycles: 1000,

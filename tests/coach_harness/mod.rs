@@ -703,6 +703,53 @@ impl Game {
             let _ = tx.send(order);
         }
     }
+
+    /// The trainer scores for the opponents: during play, it moves the ball into the
+    /// left goal (Alpha's) from just in front of it, with some speed, until the goal is
+    /// logged. Returns the goal's cycle and the side it counted for. Panics after
+    /// `timeout` without a goal.
+    pub fn score_into_left_goal(&self, timeout: Duration) -> (u32, bridge::Side) {
+        let deadline = Instant::now() + timeout;
+        loop {
+            assert!(Instant::now() < deadline, "no goal scored");
+            let in_play = self
+                .trainer_log
+                .lock()
+                .expect("log")
+                .modes
+                .last()
+                .map(|m| m.1)
+                == Some(PlayMode::PlayOn);
+            if in_play {
+                self.trainer(TrainerOrder::MoveBall {
+                    x: -50.0,
+                    y: 0.0,
+                    vx: -2.5,
+                    vy: 0.0,
+                });
+            }
+            std::thread::sleep(Duration::from_millis(100));
+            if let Some((c, side, _)) = self.trainer_log.lock().expect("log").goals.first() {
+                return (*c, *side);
+            }
+        }
+    }
+}
+
+/// The lossy in-play shaping the loss tests use: half the messages arrive (q = 0.5), one
+/// every two cycles.
+pub fn lossy_shaping() -> Vec<String> {
+    [
+        "--shaping",
+        "lossy",
+        "--shaping-q",
+        "0.5",
+        "--shaping-rate",
+        "1/2",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
 }
 
 impl Drop for Game {
