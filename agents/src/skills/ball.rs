@@ -50,24 +50,23 @@ impl Dribble {
         }
         let me = w.me();
         let sp = &w.params().server;
-        // Facing away from the dribble: a short kick, so the turn that follows does not
-        // lose the ball.
+        let (ball, bv) = w
+            .ball()
+            .map_or((me.pos, Vec2::zeros()), |b| (b.pos.value, b.vel_or_zero()));
         let off = angle_diff(me.body, self.dir);
         if off > 60.0 {
-            // Facing away: turn first while the ball stays within reach (its next
-            // position against mine, both by the motion model's decays), stop it if it
+            // Facing away: turn first while the ball stays within reach, stop it if it
             // would not. Kicking it around my body instead costs a cycle a kick and
-            // tends to leave the ball where the next kick must move it again.
-            let (b, bv) = w
-                .ball()
-                .map_or((me.pos, Vec2::zeros()), |b| (b.pos.value, b.vel_or_zero()));
-            let next_rel = (b + bv * sp.ball_decay) - (me.pos + me.vel * me.ptype.player_decay);
+            // tends to leave the ball where the next kick must move it again. Within
+            // reach: the ball against me next cycle (each moved by its velocity), and
+            // again with both velocities decayed once.
+            let next_rel = (ball + bv * sp.ball_decay) - (me.pos + me.vel * me.ptype.player_decay);
             let reach = w.params().kickable_area(&me.ptype);
             let free = w
                 .nearest_opponent_to(me.pos)
                 .is_none_or(|o| (o.pos.value - me.pos).norm() > 3.0);
             if free
-                && (b + bv - me.pos - me.vel).norm() < reach * 0.8
+                && (ball + bv - me.pos - me.vel).norm() < reach * 0.8
                 && next_rel.norm() < reach * 0.8
             {
                 let t = super::body::TurnTo::angle(self.dir).execute(w);
@@ -78,6 +77,8 @@ impl Dribble {
                 return StopBall::new().execute(w);
             }
         }
+        // Still facing away from the dribble: a short kick, so the turn that follows
+        // does not lose the ball.
         let d = if off > 60.0 {
             self.kick_distance.min(1.5)
         } else {
@@ -92,7 +93,6 @@ impl Dribble {
         let n = reach_point(sp, &mover, target, &cfg)
             .map_or(4, |p| p.cycles())
             .clamp(2, 20);
-        let ball = w.ball().map_or(me.pos, |b| b.pos.value);
         let dist = (target - ball).norm();
         // v0 covering `dist` in n cycles: dist = v0 (1 - q^n) / (1 - q).
         let unit = ball_travel(sp, 1.0, n);
@@ -101,7 +101,6 @@ impl Dribble {
         // kicking is a cycle without a dash (rcssserver takes one body command a
         // cycle), so kicking a ball that is still within reach every cycle stalls the
         // dribble while opponents close in.
-        let bv = w.ball().map_or(Vec2::zeros(), |b| b.vel_or_zero());
         let u = polar(1.0, self.dir);
         if off <= 60.0
             && bv.dot(&u) >= 0.6 * v0.max(0.5)

@@ -1,7 +1,7 @@
 //! Shooting: the best point of their goal, at full speed.
 
-use crate::world::WorldState;
 use crate::world::geom::{Vec2, angle_diff, dir_deg, v2};
+use crate::world::{WorldState, motion};
 
 use super::ball::kickable;
 use super::kick::{KickSpeed, KickTo};
@@ -16,7 +16,8 @@ pub struct ShotTarget {
     pub score_deg: f64,
     /// How many metres the fastest opponent is short of the shot's path when the ball
     /// passes (the goalie's catch reach counted): positive, nobody gets there in time.
-    /// From [`shot_margin`].
+    /// From [`crate::world::motion::ball_path_margin`], stepped until the ball crosses
+    /// the goal line.
     pub margin: f64,
 }
 
@@ -29,35 +30,17 @@ fn shot_speed(w: &WorldState) -> f64 {
         .min(sp.maxpower * w.me().ptype.kick_power_rate)
 }
 
-/// Can an opponent stop a shot from `b` to `t` leaving at `v0`? The ball is stepped by
-/// the server's motion model (its speed decays by `ball_decay` each cycle; rcssserver
-/// manual, "Movement Model"); an opponent covers `player_speed_max` a cycle after one
-/// cycle to react, plus its reach: the goalie's catch reach (`catchable_area_l` along,
-/// half of `catchable_area_w` across) or the kickable area. Returns the smallest
-/// distance-minus-reach over the ball's path until it crosses the goal line.
-pub fn shot_margin(w: &WorldState, b: Vec2, t: Vec2, v0: f64) -> f64 {
+/// The opponents who could stop a shot, each with its reach: the goalie's catch reach
+/// (`catchable_area_l` along, half of `catchable_area_w` across), the others' kickable
+/// area. They run at `player_speed_max` (see [`crate::world::motion::ball_path_margin`]).
+fn shot_opponents(w: &WorldState) -> Vec<(Vec2, f64)> {
     let sp = &w.params().server;
-    let len = (t - b).norm();
-    if len < 1e-6 {
-        return 0.0;
-    }
-    let dir = (t - b) / len;
     let catch_reach = sp.catchable_area_l.hypot(sp.catchable_area_w * 0.5);
     let kick_reach = sp.kickable_margin + sp.player_size + sp.ball_size;
-    let (mut pos, mut v, mut travelled, mut n) = (b, v0, 0.0, 0u32);
-    let mut margin = f64::INFINITY;
-    while travelled < len && n < 50 {
-        n += 1;
-        pos += dir * v;
-        travelled += v;
-        v *= sp.ball_decay;
-        for o in w.opponents().filter(|o| o.confidence() > 0.1) {
-            let reach = if o.goalie { catch_reach } else { kick_reach };
-            let can = reach + sp.player_speed_max * f64::from(n.saturating_sub(1));
-            margin = margin.min((o.pos.value - pos).norm() - can);
-        }
-    }
-    margin
+    w.opponents()
+        .filter(|o| o.confidence() > 0.1)
+        .map(|o| (o.pos.value, if o.goalie { catch_reach } else { kick_reach }))
+        .collect()
 }
 
 /// The best point of their goal to shoot at: along the goal mouth (0.7 m inside the
@@ -69,6 +52,8 @@ pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
     let half = w.field().goal_half_width - 0.7;
     let s = w.our_sign();
     let v0 = shot_speed(w);
+    let opponents = shot_opponents(w);
+    let sp = &w.params().server;
     let mut best: Option<ShotTarget> = None;
     let steps = 16;
     for i in 0..=steps {
@@ -91,7 +76,24 @@ pub fn best_target(w: &WorldState) -> Option<ShotTarget> {
         let score = score + 0.01 * y.abs();
         // The point the goalie and the others are furthest from reaching in time wins;
         // the angle breaks ties.
-        let margin = shot_margin(w, b, t, v0);
+        let margin = if shot_len < 1e-6 {
+            0.0
+        } else {
+            let dir = (t - b) / shot_len;
+            let run = sp.player_speed_max;
+            motion::ball_path_margin(
+                sp,
+                b,
+                dir,
+                v0,
+                shot_len,
+                50,
+                run,
+                &opponents,
+                f64::NEG_INFINITY,
+            )
+            .0
+        };
         let better = |bt: &ShotTarget| {
             margin > bt.margin + 1e-9
                 || ((margin - bt.margin).abs() <= 1e-9 && score > bt.score_deg)

@@ -444,6 +444,28 @@ fn normalize(a: f64) -> f64 {
     a
 }
 
+/// The opponents a pass must get past, as [`path_margin`] takes them: each reaches one
+/// metre (its kickable area, about) and runs one metre a cycle.
+fn path_opponents(w: &WorldState) -> Vec<(Vec2, f64)> {
+    w.opponents()
+        .filter(|o| o.confidence() > 0.2)
+        .map(|o| (o.pos.value, 1.0))
+        .collect()
+}
+
+/// A pass's path against [`path_opponents`]: the margin (positive: nobody cuts it) and
+/// the distance the ball goes, up to 60 cycles, stopping at the first cut.
+fn path_margin(
+    sp: &bridge::params::ServerParams,
+    from: Vec2,
+    dir: Vec2,
+    v0: f64,
+    len: f64,
+    opponents: &[(Vec2, f64)],
+) -> (f64, f64) {
+    crate::world::motion::ball_path_margin(sp, from, dir, v0, len, 60, 1.0, opponents, 0.0)
+}
+
 /// The pass evaluation (the analytic baseline the learned layers will replace): for
 /// each teammate, the ball is sent to its lead point at a speed that arrives at about
 /// 1.2 m/s; the pass is safe when no opponent can reach any point of the ball's path
@@ -455,12 +477,7 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
     let my_x = w.to_ours(me).x;
     let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
     let sp = &w.params().server;
-    let decay = sp.ball_decay;
-    let opponents: Vec<Vec2> = w
-        .opponents()
-        .filter(|o| o.confidence() > 0.2)
-        .map(|o| o.pos.value)
-        .collect();
+    let opponents = path_opponents(w);
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.4 && !t.goalie) {
         let Some(unum) = t.unum else { continue };
@@ -476,24 +493,13 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
         }
         // Step the ball along the pass and check every opponent against every point.
         let v0 = crate::world::motion::ball_first_speed_for(sp, len, 1.2).min(sp.ball_speed_max);
-        let dir = line / len;
-        let (mut pos, mut v, mut travelled) = (me, v0, 0.0);
-        let mut safe = true;
-        let mut cycle = 0u32;
-        while travelled < len && cycle < 60 && safe {
-            cycle += 1;
-            pos += dir * v;
-            travelled += v;
-            v *= decay;
-            let reach = 1.0 + f64::from(cycle.saturating_sub(1)) * 1.0;
-            safe = opponents.iter().all(|o| dist(*o, pos) > reach);
-        }
-        if !safe || travelled < len * 0.9 {
+        let (margin, travelled) = path_margin(sp, me, line / len, v0, len, &opponents);
+        if margin <= 0.0 || travelled < len * 0.9 {
             continue;
         }
         let free = opponents
             .iter()
-            .map(|o| dist(*o, aim))
+            .map(|(o, _)| dist(*o, aim))
             .fold(f64::INFINITY, f64::min)
             .min(12.0);
         let to_goal = dist(aim, w.their_goal());
@@ -516,11 +522,7 @@ fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
     let my_x = w.to_ours(me).x;
     let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
     let sp = &w.params().server;
-    let opponents: Vec<Vec2> = w
-        .opponents()
-        .filter(|o| o.confidence() > 0.2)
-        .map(|o| o.pos.value)
-        .collect();
+    let opponents = path_opponents(w);
     let goal = w.their_goal();
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
@@ -552,28 +554,14 @@ fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
                 continue;
             }
             let arrive = ball_cycles.max(receiver_cycles);
-            let contested = opponents
-                .iter()
-                .any(|o| ((dist(*o, target) - 1.0).max(0.0) / 1.0).ceil() as u32 <= arrive + 2);
+            let contested = opponents.iter().any(|(o, _)| {
+                ((dist(*o, target) - 1.0).max(0.0) / 1.0).ceil() as u32 <= arrive + 2
+            });
             if contested {
                 continue;
             }
             // Nothing cuts the path on the way.
-            let dir = (target - me) / len;
-            let (mut pos, mut v, mut travelled, mut cycle) = (me, v0, 0.0, 0u32);
-            let mut safe = true;
-            while travelled < len && cycle < 60 {
-                cycle += 1;
-                pos += dir * v;
-                travelled += v;
-                v *= sp.ball_decay;
-                let reach = 1.0 + f64::from(cycle.saturating_sub(1));
-                if opponents.iter().any(|o| dist(*o, pos) <= reach) {
-                    safe = false;
-                    break;
-                }
-            }
-            if !safe {
+            if path_margin(sp, me, (target - me) / len, v0, len, &opponents).0 <= 0.0 {
                 continue;
             }
             let score = -dist(target, goal);

@@ -190,6 +190,41 @@ pub fn ball_travel(sp: &ServerParams, v0: f64, n: u32) -> f64 {
     v0 * (1.0 - q.powi(n.min(10_000) as i32)) / (1.0 - q)
 }
 
+/// How close opponents come to stopping a ball sent from `from` along the unit vector
+/// `dir` at speed `v0`: the ball is stepped by rcssserver's model (`pos += vel;
+/// vel *= ball_decay`) until it has gone `len` metres or `max_cycles` cycles, and an
+/// opponent `(position, reach)` covers `reach + speed * (n - 1)` metres by cycle `n` (one
+/// cycle to react). Returns the smallest distance-minus-cover over the path (positive:
+/// nobody gets there in time; infinite without opponents) and the distance the ball
+/// went. Stepping stops early once the margin is at or below `stop_at`, for callers
+/// that only need to know whether the path is safe.
+#[allow(clippy::too_many_arguments)]
+pub fn ball_path_margin(
+    sp: &ServerParams,
+    from: Vec2,
+    dir: Vec2,
+    v0: f64,
+    len: f64,
+    max_cycles: u32,
+    speed: f64,
+    opponents: &[(Vec2, f64)],
+    stop_at: f64,
+) -> (f64, f64) {
+    let (mut pos, mut v, mut travelled, mut n) = (from, v0, 0.0, 0u32);
+    let mut margin = f64::INFINITY;
+    while travelled < len && n < max_cycles && margin > stop_at {
+        n += 1;
+        pos += dir * v;
+        travelled += v;
+        v *= sp.ball_decay;
+        let run = speed * f64::from(n.saturating_sub(1));
+        for (o, reach) in opponents {
+            margin = margin.min((*o - pos).norm() - (reach + run));
+        }
+    }
+    (margin, travelled)
+}
+
 /// The first speed that brings the ball over `dist` with `arrival` speed left: from
 /// `dist = (v0 - v_n) / (1 - decay)`, `v0 = arrival + dist * (1 - decay)`.
 pub fn ball_first_speed_for(sp: &ServerParams, dist: f64, arrival: f64) -> f64 {
@@ -364,6 +399,30 @@ mod tests {
         // vel before decay converges to 1.0 (0.6/(1-0.4)), after decay 0.4.
         assert!((v.x - 0.4).abs() < 1e-6);
         assert!(p.x > 18.0);
+    }
+
+    #[test]
+    fn ball_path_margin_against_reach_and_run() {
+        let s = sp();
+        let (from, dir) = (v2(0.0, 0.0), v2(1.0, 0.0));
+        // Nobody: an infinite margin, and the ball covers the whole length.
+        let (m, went) = ball_path_margin(&s, from, dir, 2.0, 10.0, 60, 1.0, &[], 0.0);
+        assert!(m.is_infinite() && went >= 10.0, "{m} {went}");
+        // Someone 3 m beside the 5 m point: after 3 cycles the ball is at 5.64 m
+        // (2 + 1.88 + 1.7672) and that opponent covers 1 + 2 = 3 m, so it gets there.
+        let opp = [(v2(5.64, 3.0), 1.0)];
+        let (m, _) = ball_path_margin(&s, from, dir, 2.0, 10.0, 60, 1.0, &opp, f64::NEG_INFINITY);
+        assert!(m < 0.0, "{m}");
+        // Far from the path: positive.
+        let far = [(v2(5.0, 30.0), 1.0)];
+        assert!(ball_path_margin(&s, from, dir, 2.0, 10.0, 60, 1.0, &far, 0.0).0 > 0.0);
+        // Stopping at the first cut (cycle 1: 0.5 m from the ball, reach 1 m): the ball
+        // went less far than without stopping.
+        let near = [(v2(2.0, 0.5), 1.0)];
+        let (_, stopped) = ball_path_margin(&s, from, dir, 2.0, 10.0, 60, 1.0, &near, 0.0);
+        let (_, full) =
+            ball_path_margin(&s, from, dir, 2.0, 10.0, 60, 1.0, &near, f64::NEG_INFINITY);
+        assert!(stopped < full, "{stopped} {full}");
     }
 
     #[test]
