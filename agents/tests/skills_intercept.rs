@@ -12,19 +12,8 @@ use agents::world::motion::{ball_step, dash_effect, player_step, turn_angle, tur
 use agents::world::{BallState, WorldConfig, WorldState};
 use bridge::params::{PlayerTypeTraits, ServerParams};
 
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+mod common;
+use common::Lcg;
 
 #[derive(Clone, Copy)]
 struct Case {

@@ -14,6 +14,9 @@ use bridge::types::PlayMode;
 use rand_chacha::rand_core::SeedableRng;
 use server::sim::{Params as SimParams, PlayerId, SimRng, World};
 
+mod common;
+use common::Lcg;
+
 fn sv(v: Vec2) -> server::sim::Vec2 {
     server::sim::Vec2::new(v.x, v.y)
 }
@@ -125,21 +128,6 @@ fn belief(sim: &World, id: PlayerId) -> WorldState {
 fn run(sim: &mut World, rng: &mut SimRng, id: PlayerId, cmd: &BodyCommand) {
     sim.apply_player_command(id, &cmd.to_player_command(), rng);
     sim.step(rng);
-}
-
-/// A small deterministic generator for the randomized scenarios.
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
 }
 
 fn kickable_area(w: &WorldState) -> f64 {

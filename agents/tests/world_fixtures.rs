@@ -10,22 +10,9 @@ use agents::world::sensor::VisualSensor;
 use agents::world::{WorldConfig, WorldState};
 use bridge::ServerMessage;
 use bridge::see::GlobalObject;
-use bridge::transcript::{Direction, parse};
 
-const FIX: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/fixtures/rcssserver/"
-);
-
-fn server_messages(file: &str, port: u16) -> Vec<ServerMessage> {
-    let text = std::fs::read(format!("{FIX}{file}")).expect("fixture");
-    parse(&text)
-        .expect("transcript")
-        .into_iter()
-        .filter(|l| l.direction == Direction::FromServer && l.port == port)
-        .filter_map(|l| ServerMessage::decode(&l.payload).ok().map(|d| d.message))
-        .collect()
-}
+mod common;
+use common::server_messages;
 
 /// True state of one player at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]

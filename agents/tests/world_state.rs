@@ -13,24 +13,11 @@ use bridge::body::SenseBody;
 use bridge::field::Landmark;
 use bridge::see::{ActionFlags, GlobalObject, ObjectName, See, SeenObject};
 use bridge::server_msg::Heard;
-use bridge::transcript::{Direction, parse};
 use bridge::types::{PlayMode, RefereeMsg, Side};
 use proptest::prelude::*;
 
-const FIX: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/fixtures/rcssserver/"
-);
-
-fn server_messages(file: &str, port: u16) -> Vec<ServerMessage> {
-    let text = std::fs::read(format!("{FIX}{file}")).expect("fixture");
-    parse(&text)
-        .expect("transcript")
-        .into_iter()
-        .filter(|l| l.direction == Direction::FromServer && l.port == port)
-        .filter_map(|l| ServerMessage::decode(&l.payload).ok().map(|d| d.message))
-        .collect()
-}
+mod common;
+use common::server_messages;
 
 /// (team, unum) -> position.
 type Positions = HashMap<(String, u8), Vec2>;
