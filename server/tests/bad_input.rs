@@ -2,37 +2,19 @@
 //! dropped and counted, and the match goes on. Sans-io (the session layer) plus one
 //! run over real UDP.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::UdpSocket;
 use std::time::Duration;
 
 use bridge::params::{PlayerParams, ServerParams};
 use proptest::prelude::*;
 use server::net::session::{Advance, MAX_DATAGRAMS_PER_CYCLE, Port, Session, SessionConfig};
 use server::net::sim_engine::SimEngine;
-use server::net::{Server, ServerConfig};
+
+mod common;
+use common::{addr, bind_free_ports, drain};
 
 fn session() -> Session<SimEngine> {
-    let sp = ServerParams {
-        synch_mode: true,
-        coach_w_referee: true,
-        ..ServerParams::default()
-    };
-    Session::new(
-        SimEngine::new(sp, PlayerParams::default(), 3).unwrap(),
-        SessionConfig { seed: 3 },
-    )
-}
-
-fn addr(p: u16) -> SocketAddr {
-    SocketAddr::from(([127, 0, 0, 1], p))
-}
-
-fn drain(s: &mut Session<SimEngine>) -> Vec<(Port, SocketAddr, Vec<u8>)> {
-    let mut v = Vec::new();
-    while let Some((p, a, b)) = s.poll_transmit() {
-        v.push((p, a, b.to_vec()));
-    }
-    v
+    common::session_with(3, |_| {})
 }
 
 fn connect_player(s: &mut Session<SimEngine>, from: u16) -> Port {
@@ -196,19 +178,7 @@ fn over_real_udp_a_stranger_gets_nothing_and_the_match_goes_on() {
         .enable_all()
         .build()
         .unwrap();
-    let sp = ServerParams {
-        synch_mode: true,
-        port: 0,
-        coach_port: 0,
-        olcoach_port: 0,
-        ..ServerParams::default()
-    };
-    let server = rt
-        .block_on(Server::bind(ServerConfig {
-            server: sp,
-            ..ServerConfig::default()
-        }))
-        .unwrap();
+    let server = bind_free_ports(&rt, true);
     let (port, _, _) = server.ports();
     let me = UdpSocket::bind("127.0.0.1:0").unwrap();
     me.set_read_timeout(Some(Duration::from_secs(2))).unwrap();

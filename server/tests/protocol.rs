@@ -1,36 +1,28 @@
 //! Protocol rules end to end on the sans-io session over the real simulation core,
 //! and the real-time loop over UDP.
 
-use std::net::{SocketAddr, UdpSocket};
+use std::net::UdpSocket;
 use std::time::{Duration, Instant};
 
-use bridge::params::{PlayerParams, ServerParams};
-use server::net::session::{Advance, Port, Session, SessionConfig};
+use bridge::params::ServerParams;
+use server::net::session::{Advance, Port, Session};
 use server::net::sim_engine::SimEngine;
-use server::net::{Server, ServerConfig};
+
+mod common;
+use common::{addr, bind_free_ports, drain};
 
 fn session_with(f: impl FnOnce(&mut ServerParams)) -> Session<SimEngine> {
-    let mut sp = ServerParams {
-        synch_mode: true,
-        coach_w_referee: true,
-        ..ServerParams::default()
-    };
-    f(&mut sp);
-    let engine = SimEngine::new(sp, PlayerParams::default(), 5).unwrap();
-    Session::new(engine, SessionConfig { seed: 5 })
-}
-
-fn addr(p: u16) -> SocketAddr {
-    SocketAddr::from(([127, 0, 0, 1], p))
+    common::session_with(5, f)
 }
 
 fn out(s: &mut Session<SimEngine>) -> Vec<(Port, String)> {
-    let mut v = Vec::new();
-    while let Some((p, _, b)) = s.poll_transmit() {
-        let b = b.strip_suffix(b"\0").unwrap_or(b);
-        v.push((p, String::from_utf8_lossy(b).into_owned()));
-    }
-    v
+    drain(s)
+        .into_iter()
+        .map(|(p, _, b)| {
+            let b = b.strip_suffix(b"\0").unwrap_or(&b);
+            (p, String::from_utf8_lossy(b).into_owned())
+        })
+        .collect()
 }
 
 fn init(s: &mut Session<SimEngine>, from: u16, msg: &str) -> Vec<(Port, String)> {
@@ -169,19 +161,7 @@ fn real_time_mode_sends_sense_body_every_100_ms() {
         .enable_all()
         .build()
         .unwrap();
-    let sp = ServerParams {
-        synch_mode: false,
-        port: 0,
-        coach_port: 0,
-        olcoach_port: 0,
-        ..ServerParams::default()
-    };
-    let server = rt
-        .block_on(Server::bind(ServerConfig {
-            server: sp,
-            ..ServerConfig::default()
-        }))
-        .unwrap();
+    let server = bind_free_ports(&rt, false);
     let (port, _, _) = server.ports();
     let me = UdpSocket::bind("127.0.0.1:0").unwrap();
     me.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
