@@ -143,6 +143,16 @@ async fn wait_for(c: &Client, script: &str, secs: u64, ok: impl Fn(&Value) -> bo
     }
 }
 
+/// Clicks the page's element with this id.
+async fn click(c: &Client, id: &str) {
+    c.find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|e| panic!("#{id}: {e}"))
+        .click()
+        .await
+        .unwrap_or_else(|e| panic!("clicking #{id}: {e}"));
+}
+
 async fn trainer_cmd(t: &mut Connection, cmd: TrainerCommand) {
     t.send_trainer(&cmd).await.expect("trainer command sent");
     // Wait for its reply so commands apply in order.
@@ -327,21 +337,11 @@ async fn live_and_replay_pages_in_headless_chromium() {
     let n = wait_for(&c, "return lockerroom.frames;", 10, |v| v == frames.len()).await;
     assert_eq!(n, frames.len());
     // Pause, then seek to cycle 150 through the page's own controls.
-    c.find(Locator::Id("play"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    click(&c, "play").await;
     let input = c.find(Locator::Id("cycle-input")).await.unwrap();
     input.clear().await.unwrap();
     input.send_keys("150").await.unwrap();
-    c.find(Locator::Id("go"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    click(&c, "go").await;
     let v = wait_for(
         &c,
         "return [lockerroom.cycle, Number(document.getElementById('field').dataset.cycle), lockerroom.playing];",
@@ -354,12 +354,7 @@ async fn live_and_replay_pages_in_headless_chromium() {
     assert_eq!(v[2], false, "paused: {v}");
     // Back to cycle 10, then "next goal": the goal of the fixture is at 63.
     js(&c, "lockerroom.seekCycle(10); return 1;").await;
-    c.find(Locator::Id("next-goal"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    click(&c, "next-goal").await;
     let v = wait_for(&c, "return [lockerroom.cycle, lockerroom.playMode, document.getElementById('score').textContent];", 5, |v| v[0] == 63).await;
     assert_eq!(v[0], 63, "next goal: {v}");
     assert_eq!(v[1], "goal_l", "{v}");
@@ -367,12 +362,7 @@ async fn live_and_replay_pages_in_headless_chromium() {
     // Speed x16 plays on from there.
     let speed = c.find(Locator::Id("speed")).await.unwrap();
     speed.select_by_value("16").await.unwrap();
-    c.find(Locator::Id("play"))
-        .await
-        .unwrap()
-        .click()
-        .await
-        .unwrap();
+    click(&c, "play").await;
     tokio::time::sleep(Duration::from_millis(700)).await;
     let later = js(&c, "return [lockerroom.speed, lockerroom.index];").await;
     assert_eq!(later[0], 16);
