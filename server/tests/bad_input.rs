@@ -152,18 +152,7 @@ fn trainer_and_coach_errors_are_rcssservers() {
 
 #[test]
 fn trainer_needs_coach_mode() {
-    let mut s = Session::new(
-        SimEngine::new(
-            ServerParams {
-                synch_mode: true,
-                ..ServerParams::default()
-            },
-            PlayerParams::default(),
-            1,
-        )
-        .unwrap(),
-        SessionConfig { seed: 1 },
-    );
+    let mut s = common::session_with(1, |sp| sp.coach_w_referee = false);
     s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
     let out = drain(&mut s);
     assert_eq!(
