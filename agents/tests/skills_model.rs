@@ -8,6 +8,7 @@ use agents::skills::kick::{KickSpeed, KickTo};
 use agents::skills::neck::{NeckControl, ScanField, SearchBall};
 use agents::skills::pass::{Pass, lead_point};
 use agents::skills::shoot::{Shoot, best_target};
+use agents::skills::tackle::{Block, Tackle, opponent_controls};
 use agents::skills::{Intention, Outcome, Stepped, Unable};
 use agents::world::geom::{Vec2, angle_diff, dir_deg, dist_to_segment, polar, v2};
 use agents::world::motion::{ball_step, kick_accel};
@@ -498,4 +499,110 @@ fn intentions_finish_on_their_last_step() {
     let mut t = Stepped::new(TurnTo::angle(170.0));
     let _ = t.step(&w);
     assert!(t.finished(), "one turn covers 170 degrees at rest");
+}
+
+// ----------------------------------------------------------------------- tackle
+
+/// rcssserver's tackle probability (`Player::tackle`): `1 - ((x/2)^6 + (|y|/1.25)^6)`
+/// for the ball at (x, y) in the body frame; nothing behind (`tackle_back_dist` 0).
+#[test]
+fn tackle_probability_follows_rcssserver_and_needs_an_opponent_on_the_ball() {
+    let at = |ball: Vec2, body: f64| {
+        with_ball(
+            world(Side::Left, false, v2(0.0, 0.0), body),
+            ball,
+            Vec2::zeros(),
+        )
+    };
+    let p = |w: &WorldState| Tackle::probability(w).expect("ball known");
+    assert!((p(&at(v2(1.5, 0.0), 0.0)) - (1.0 - 0.75f64.powi(6))).abs() < 1e-9);
+    let q = p(&at(v2(1.0, 0.8), 0.0));
+    assert!(
+        (q - (1.0 - 0.5f64.powi(6) - 0.64f64.powi(6))).abs() < 1e-9,
+        "{q}"
+    );
+    // The same ball, the body turned away: behind me, no chance.
+    assert_eq!(p(&at(v2(1.0, 0.0), 180.0)), 0.0);
+    assert_eq!(p(&at(v2(2.1, 0.0), 0.0)), 0.0);
+    // A likely tackle is a tackle command, with the direction relative to the body.
+    let w = at(v2(1.3, 0.0), 90.0);
+    assert_eq!(p(&w), 0.0, "the ball is beside me, outside the width");
+    let w = at(v2(0.0, 1.2), 90.0);
+    let o = Tackle::new(0.0).execute(&w);
+    let Some(BodyCommand::Tackle { power_or_dir, foul }) = o.body() else {
+        panic!("{o:?}")
+    };
+    assert!(
+        (power_or_dir + 90.0).abs() < 1e-9 && !foul,
+        "{power_or_dir}"
+    );
+    // Unlikely: not tried.
+    let w = at(v2(1.9, 0.0), 0.0);
+    assert_eq!(
+        Tackle::new(0.0).min_probability(0.8).execute(&w),
+        Outcome::Unable(Unable::Unreachable)
+    );
+    // Whether an opponent is on the ball.
+    let mut w = world(Side::Left, false, v2(0.0, 0.0), 0.0);
+    w.players_mut()
+        .push(PlayerState::new(Some(Team::Theirs), Some(9), v2(2.0, 0.0)));
+    let w = with_ball(w, v2(1.3, 0.0), Vec2::zeros());
+    assert!(opponent_controls(&w, 0.2));
+    let mut far = world(Side::Left, false, v2(0.0, 0.0), 0.0);
+    far.players_mut()
+        .push(PlayerState::new(Some(Team::Theirs), Some(9), v2(5.0, 0.0)));
+    assert!(!opponent_controls(
+        &with_ball(far, v2(1.3, 0.0), Vec2::zeros()),
+        0.2
+    ));
+}
+
+/// A tackle loses power away from the body's direction, so toward their goal behind
+/// my back it picks a direction within 90 degrees that still gains ground.
+#[test]
+fn tackle_toward_goal_keeps_the_power() {
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 0.0),
+        v2(1.0, 0.0),
+        Vec2::zeros(),
+    );
+    let t = Tackle::toward(&w, v2(52.5, 0.0));
+    assert!(t.dir.abs() < 1e-9, "straight ahead: {}", t.dir);
+    let w = with_ball(
+        world(Side::Left, false, v2(0.0, 0.0), 120.0),
+        v2(-0.5, 0.87),
+        Vec2::zeros(),
+    );
+    let t = Tackle::toward(&w, v2(52.5, 0.0));
+    let rel = agents::world::geom::norm_deg(t.dir - 120.0).abs();
+    assert!(rel <= 90.0 + 1e-9, "within reach of the power: {}", t.dir);
+    assert!(t.dir.to_radians().cos() > 0.0, "still forward: {}", t.dir);
+}
+
+/// Blocking a dribbler: from beside the ball I run to a point on its way to our goal;
+/// already in its way, I come straight at the ball.
+#[test]
+fn block_gets_goal_side_of_the_ball() {
+    let goal = v2(-52.5, 0.0);
+    let w = with_ball(
+        world(Side::Left, false, v2(-10.0, 6.0), 180.0),
+        v2(-10.0, 0.0),
+        v2(-0.6, 0.0),
+    );
+    let b = Block::new(goal);
+    let p = b.point(&w).expect("reachable");
+    assert!(
+        p.x < -10.0 && p.y.abs() < 1e-6,
+        "on the ball's way to goal: {p:?}"
+    );
+    let w = with_ball(
+        world(Side::Left, false, v2(-13.0, 0.0), 0.0),
+        v2(-10.0, 0.0),
+        v2(-0.6, 0.0),
+    );
+    let o = Block::new(goal).execute(&w);
+    assert!(
+        matches!(o.body(), Some(BodyCommand::Dash { power, .. }) if power > 0.0),
+        "facing the ball in its way: dash at it: {o:?}"
+    );
 }

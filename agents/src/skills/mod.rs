@@ -16,6 +16,7 @@
 //! - [`ball`]: dribble, clear, hold, kick-off (and the re-exported pass and shoot).
 //! - [`pass`]: pass to a teammate (leading it) or a point.
 //! - [`shoot`]: the best point of their goal, and the shot.
+//! - [`tackle`]: win the ball from an opponent who can kick it.
 //! - [`goalie`]: positioning, catch, moves with the ball, kick-out.
 //! - [`neck`]: neck and view control, searching for the ball.
 
@@ -27,6 +28,7 @@ pub mod kick;
 pub mod neck;
 pub mod pass;
 pub mod shoot;
+pub mod tackle;
 
 pub use ball::{Clear, Dribble, HoldBall, KickOff};
 pub use body::{GoTo, StaminaPolicy, TurnTo, dash_power_for_stamina};
@@ -36,6 +38,7 @@ pub use kick::{KickPlan, KickSpeed, KickTo, StopBall};
 pub use neck::{NeckControl, NeckView, ScanField, SearchBall};
 pub use pass::{Pass, PassTarget};
 pub use shoot::{Shoot, ShotTarget};
+pub use tackle::{Block, Tackle};
 
 use crate::world::{BodyCommand, Commands, EffectorError, WorldState};
 
@@ -164,4 +167,6 @@ impl_skill!(
     GoalieMoveWithBall,
     GoalieKickOut,
     SearchBall,
+    Tackle,
+    Block,
 );

@@ -22,10 +22,15 @@ use crate::skills::goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosi
 use crate::skills::intercept::Intercept;
 use crate::skills::kick::{KickSpeed, KickTo};
 use crate::skills::neck::{NeckControl, SearchBall};
+use crate::skills::tackle::{self, Block, Tackle};
 use crate::skills::{Outcome, shoot};
 use crate::world::{BodyCommand, Commands, Vec2, WorldState};
 
 use super::internal::{InternalState, SetPlayAction};
+
+/// The least success probability worth a tackle: a miss freezes the tackler for
+/// `tackle_cycles` (10) with the dribbler still on the ball.
+const TACKLE_PROBABILITY: f64 = 0.8;
 
 /// What the external behaviour chose, for the runtime to send and to tell teammates.
 #[derive(Debug, Clone, Default)]
@@ -249,8 +254,26 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         set(d, o, d.label);
         return;
     }
+    // An opponent can kick the ball and I cannot: tackle it away when the tackle
+    // is likely to succeed (a failed one freezes me for `tackle_cycles` all the same).
+    if !avoiding && tackle::opponent_controls(w, 0.2) {
+        let o = Tackle::toward(w, w.their_goal())
+            .min_probability(TACKLE_PROBABILITY)
+            .execute(w);
+        if set(d, o, "tackle") {
+            return;
+        }
+    }
     if !avoiding && should_chase(w, st) {
         d.chasing = true;
+        // The ball is at an opponent's feet: block its way to our goal rather than
+        // run after the ball.
+        if tackle::opponent_controls(w, 0.2) {
+            let o = Block::new(w.our_goal()).execute(w);
+            if set(d, o, "block") {
+                return;
+            }
+        }
         let o = Intercept::new().execute(w);
         if set(d, o, "intercept") {
             return;

@@ -1017,7 +1017,15 @@ impl WorldState {
                 continue;
             }
             let m = self.player_mover(p);
-            let bonus = (f64::from(p.pos.age) * 0.3 + p.pos_error * 0.3).min(4.0);
+            // Opponents get a reach bonus for the error of where I believe them (a
+            // cautious guess of how soon they can be on the ball). Teammates get none:
+            // with it, each player believes an uncertain teammate faster than itself
+            // and nobody goes for a ball an opponent is dribbling.
+            let bonus = if p.team == Some(Team::Ours) {
+                0.0
+            } else {
+                (f64::from(p.pos.age) * 0.3 + p.pos_error * 0.3).min(4.0)
+            };
             let pcfg = InterceptConfig {
                 reach: self.params.kickable_area(m.ptype) + bonus,
                 ..InterceptConfig::kickable(sp, m.ptype, 0.0)

@@ -1,0 +1,183 @@
+//! Tackle: win the ball from a dribbler who can kick it and I cannot.
+//!
+//! rcssserver (`Player::tackle`, protocol 12 and later) takes `(tackle dir)`, a
+//! direction relative to the body. The tackle succeeds with probability
+//! `1 - ((x / tackle_dist)^e + (|y| / tackle_width)^e)`, where `(x, y)` is the ball in
+//! the body frame, `tackle_back_dist` replaces `tackle_dist` behind the player and
+//! `e = tackle_exponent`. With the defaults (2.0, 1.25, 6) it reaches about twice as far
+//! as the kickable area: a ball 1.5 m straight ahead is won 82 % of the time. On success
+//! the ball is accelerated by `(max_back_tackle_power + (max_tackle_power -
+//! max_back_tackle_power) (1 - |dir| / 180°)) tackle_power_rate`, scaled by `1 - 0.5
+//! |ball angle| / 180°`, toward `body + dir`. Either way the player is then frozen for
+//! `tackle_cycles`. This skill never asks for a foul (`foul` false): a detected foul
+//! gives the other team a free kick and a card.
+
+use crate::world::BodyCommand;
+use crate::world::WorldState;
+use crate::world::geom::{Vec2, dir_deg, norm_deg, rotate};
+
+use super::body::{GoTo, StaminaPolicy};
+use super::{Outcome, Unable};
+
+/// Tackle the ball toward a global direction, when it succeeds with at least
+/// `min_probability`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tackle {
+    /// Wanted global direction of the ball, degrees.
+    pub dir: f64,
+    /// Below this success probability the skill is `Unable(Unreachable)`.
+    pub min_probability: f64,
+}
+
+impl Tackle {
+    pub fn new(dir: f64) -> Tackle {
+        Tackle {
+            dir: norm_deg(dir),
+            min_probability: 0.8,
+        }
+    }
+
+    pub fn min_probability(mut self, p: f64) -> Tackle {
+        self.min_probability = p.clamp(0.0, 1.0);
+        self
+    }
+
+    /// The chance that a tackle now succeeds (rcssserver's formula above), from the
+    /// believed ball and my body.
+    pub fn probability(w: &WorldState) -> Option<f64> {
+        let b = w.ball()?;
+        let me = w.me();
+        let sp = &w.params().server;
+        let rel = rotate(b.pos.value - me.pos, -me.body);
+        let reach = if rel.x > 0.0 {
+            sp.tackle_dist
+        } else {
+            sp.tackle_back_dist
+        };
+        if reach.abs() <= 1e-5 || sp.tackle_width <= 0.0 {
+            return Some(0.0);
+        }
+        let fail = (rel.x.abs() / reach).powf(sp.tackle_exponent)
+            + (rel.y.abs() / sp.tackle_width).powf(sp.tackle_exponent);
+        Some((1.0 - fail).clamp(0.0, 1.0))
+    }
+
+    /// The ball's acceleration for a tackle toward `rel_dir` (degrees from the body),
+    /// protocol 12 and later.
+    pub fn power(w: &WorldState, rel_dir: f64) -> f64 {
+        let sp = &w.params().server;
+        let Some(b) = w.ball() else { return 0.0 };
+        let me = w.me();
+        let rel = rotate(b.pos.value - me.pos, -me.body);
+        let ball_angle = rel.y.atan2(rel.x).to_degrees().abs();
+        let a = norm_deg(rel_dir).abs();
+        (sp.max_back_tackle_power
+            + (sp.max_tackle_power - sp.max_back_tackle_power) * (1.0 - a / 180.0))
+            * sp.tackle_power_rate
+            * (1.0 - 0.5 * ball_angle / 180.0)
+    }
+
+    /// Toward `goal`, but a tackle loses power with the angle from the body: among the
+    /// directions within 90 degrees of the body, the one that sends the ball furthest
+    /// toward `goal` (power times the cosine to the goal's direction).
+    pub fn toward(w: &WorldState, goal: Vec2) -> Tackle {
+        let me = w.me();
+        let want = dir_deg(goal - me.pos);
+        let mut best = (f64::NEG_INFINITY, want);
+        for k in -6..=6 {
+            let rel = f64::from(k) * 15.0;
+            let abs = norm_deg(me.body + rel);
+            let gain = Tackle::power(w, rel) * (abs - want).to_radians().cos();
+            if gain > best.0 {
+                best = (gain, abs);
+            }
+        }
+        // The exact goal direction, when it lies within the searched fan.
+        let rel_want = norm_deg(want - me.body);
+        if rel_want.abs() <= 90.0 && Tackle::power(w, rel_want) >= best.0 {
+            best.1 = want;
+        }
+        Tackle::new(best.1)
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if w.me().tackle_expires > 0 {
+            return Outcome::Unable(Unable::Unreachable);
+        }
+        match Tackle::probability(w) {
+            None => Outcome::Unable(Unable::BallUnknown),
+            Some(p) if p < self.min_probability => Outcome::Unable(Unable::Unreachable),
+            Some(_) => Outcome::last(BodyCommand::Tackle {
+                power_or_dir: norm_deg(self.dir - w.me().body),
+                foul: false,
+            }),
+        }
+    }
+}
+
+/// An opponent who can kick the ball now (within its kickable area, a margin added for
+/// the error of where I believe it is).
+pub fn opponent_controls(w: &WorldState, margin: f64) -> bool {
+    let Some(b) = w.ball() else { return false };
+    let reach = w.params().kickable_area(&w.me().ptype) + margin;
+    w.opponents()
+        .filter(|p| p.confidence() > 0.5)
+        .any(|p| (p.pos.value - b.pos.value).norm() <= reach)
+}
+
+/// Block a dribbler: get in front of the ball on its way to `goal` and come at it
+/// face on, so that the ball runs into my tackle (or kick) reach. Intercepting the
+/// ball's free path instead is always a step late: the dribbler kicks it again before
+/// it stops where the interception expected it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Block {
+    /// What the dribbler heads for (our goal).
+    pub goal: Vec2,
+    /// How fast a dribbler moves with the ball, metres a cycle.
+    pub dribble_speed: f64,
+}
+
+impl Block {
+    pub fn new(goal: Vec2) -> Block {
+        Block {
+            goal,
+            dribble_speed: 0.6,
+        }
+    }
+
+    /// The first point of the ball's way to `goal` that I reach (within a tackle's
+    /// reach, plus a cycle to turn) no later than the dribbler, up to 30 cycles ahead.
+    pub fn point(&self, w: &WorldState) -> Option<Vec2> {
+        let b = w.ball()?.pos.value;
+        let me = w.me();
+        let u = (self.goal - b).try_normalize(1e-9)?;
+        let speed = me.ptype.player_speed_max.min(1.0);
+        let reach = w.params().server.tackle_dist * 0.75;
+        (0..30).map(f64::from).find_map(|k| {
+            let p = b + u * (self.dribble_speed * k);
+            ((p - me.pos).norm() - reach <= speed * (k - 1.0).max(0.0)).then_some(p)
+        })
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        let Some(b) = w.ball().map(|b| b.pos.value) else {
+            return Outcome::Unable(Unable::BallUnknown);
+        };
+        let me = w.me().pos;
+        let Some(p) = self.point(w) else {
+            return Outcome::Unable(Unable::Unreachable);
+        };
+        let ahead = (me - b).dot(&(self.goal - b)) > 0.0;
+        if ahead && (me - b).norm() < 4.0 {
+            // In its way: go straight at the ball, which faces me to it.
+            return GoTo::new(b)
+                .tolerance(0.3)
+                .stamina(StaminaPolicy::urgent(w.params()))
+                .execute(w);
+        }
+        GoTo::new(p)
+            .tolerance(0.5)
+            .stamina(StaminaPolicy::urgent(w.params()))
+            .execute(w)
+    }
+}
