@@ -313,3 +313,75 @@ proptest! {
         }
     }
 }
+
+/// A forward with a contested ball in their penalty area stays level with it (within
+/// 2 m), not the 15 m short that the pull alone would leave it; with the ball in our
+/// half the pull alone decides.
+#[test]
+fn forwards_stay_level_with_a_contested_ball_in_their_half() {
+    let mut l = locker();
+    let mut st = InternalState::new(10, false, &l, false);
+    let ball = Point::new(40.0, 0.0);
+    behaviours::run(
+        &situation(10, Phase::PlayOn, ball),
+        &mut st,
+        &mut l,
+        Inbox::default(),
+    );
+    assert!(st.target.spot.x >= 38.0 - 1e-9, "{:?}", st.target.spot);
+    assert!(st.target.home_range.contains(st.target.spot));
+    let mut back = InternalState::new(10, false, &l, false);
+    let ball = Point::new(-20.0, 0.0);
+    behaviours::run(
+        &situation(10, Phase::PlayOn, ball),
+        &mut back,
+        &mut l,
+        Inbox::default(),
+    );
+    assert!(back.target.spot.x < -5.0, "{:?}", back.target.spot);
+}
+
+/// In possession a receiver moves off its formula spot into the gap when an opponent
+/// stands on it, stays within its home range and onside; with nobody about it keeps
+/// the spot.
+#[test]
+fn open_spot_leaves_a_marked_spot_for_the_gap() {
+    use agents::team::external::open_spot;
+    use agents::world::geom::v2;
+    use agents::world::{PlayerState, Team, WorldConfig, WorldState};
+    use bridge::types::{PlayMode, Side};
+    let world = |opponents: &[(f64, f64)]| {
+        let mut w = WorldState::new(WorldConfig {
+            team_name: "Alpha".into(),
+            goalie: false,
+        });
+        w.set_identity(Side::Left, 7);
+        let m = w.me_mut();
+        m.pos = v2(10.0, -5.0);
+        m.pos_age = Some(0);
+        m.body_age = Some(0);
+        w.game_mut().set_play_mode(PlayMode::PlayOn, 0);
+        for (k, &(x, y)) in opponents.iter().enumerate() {
+            w.players_mut().push(PlayerState::new(
+                Some(Team::Theirs),
+                Some(u8::try_from(k + 2).unwrap()),
+                v2(x, y),
+            ));
+        }
+        w.update_before_decision();
+        w
+    };
+    let l = locker();
+    let st = InternalState::new(7, false, &l, false);
+    let spot = v2(12.0, -6.0);
+    let ball = v2(0.0, 0.0);
+    let free = open_spot(&world(&[]), &st, spot, ball);
+    assert!((free - spot).norm() < 1e-9, "nobody about: {free:?}");
+    let marked = open_spot(&world(&[(12.0, -6.0), (40.0, 0.0)]), &st, spot, ball);
+    assert!((marked - v2(12.0, -6.0)).norm() >= 3.0, "{marked:?}");
+    assert!(
+        st.target
+            .home_range
+            .contains(Point::new(marked.x, marked.y))
+    );
+}

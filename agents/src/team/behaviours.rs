@@ -377,6 +377,19 @@ fn flexible_spot(
         p.home.x + pull_x * (ball.x - p.home.x),
         p.home.y + pull * (ball.y - p.home.y),
     );
+    if !our_ball && !goalie && ball.x > 0.0 {
+        // A loose or contested ball in their half: the forwards stay level with it and
+        // the midfield close behind, for the second ball and the rebound (their pull
+        // alone leaves a forward 15 m short of a ball in their penalty area).
+        let behind = if p.home.x > -12.0 {
+            2.0
+        } else if p.home.x > -30.0 {
+            10.0
+        } else {
+            f64::INFINITY
+        };
+        wanted.x = wanted.x.max(ball.x - behind);
+    }
     if our_ball && !goalie {
         // In possession the team moves up: how far ahead of the ball each line plays,
         // by its home depth (forwards ahead to receive, midfield level, the back line

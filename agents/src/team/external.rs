@@ -298,8 +298,73 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         go_or_face(w, spot, 1.0, d, "mark");
         return;
     }
-    let spot = abs(w, st.target.spot);
+    let mut spot = abs(w, st.target.spot);
+    // The back line keeps its shape (see `apply_hold_line`).
+    if !st.rigid && st.target.home.x > -30.0 && w.interceptions().our_team_first() {
+        spot = open_spot(w, st, spot, ball.pos.value);
+    }
     go_or_face(w, spot, 1.5, d, "position");
+}
+
+/// In possession, a receiver gets open: the point near its position's spot (within 4 m
+/// forward or back and 6 m across, inside the home range, onside) that is furthest from
+/// opponents and best served by a pass from the ball, without crowding a teammate.
+/// Against a team that holds its shape, the gaps between its players are where a pass
+/// arrives (the paper's flexible positioning, in possession).
+pub fn open_spot(w: &WorldState, st: &InternalState, spot: Vec2, ball: Vec2) -> Vec2 {
+    let opponents: Vec<Vec2> = w
+        .opponents()
+        .filter(|o| o.confidence() > 0.2)
+        .map(|o| o.pos.value)
+        .collect();
+    let mates: Vec<Vec2> = w
+        .teammates()
+        .filter(|t| t.confidence() > 0.2 && !t.goalie)
+        .map(|t| t.pos.value)
+        .collect();
+    let onside = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x - 0.7;
+    let me = w.me().pos;
+    let score = |p: Vec2| {
+        let open = opponents
+            .iter()
+            .map(|o| dist(*o, p))
+            .fold(f64::INFINITY, f64::min)
+            .min(8.0);
+        // The pass lane: how far each opponent stands off the line from the ball, less
+        // what it runs while the ball travels to it (about a third of the ball's way).
+        let line = p - ball;
+        let len = line.norm().max(1e-6);
+        let lane = opponents
+            .iter()
+            .filter_map(|o| {
+                let t = (o - ball).dot(&line) / len;
+                (t > 0.0 && t < len).then(|| {
+                    let off = (o - ball - line * (t / len)).norm();
+                    off - 1.0 - 0.35 * t
+                })
+            })
+            .fold(5.0, f64::min)
+            .max(-5.0);
+        let crowd: f64 = mates.iter().map(|m| (6.0 - dist(*m, p)).max(0.0)).sum();
+        open + lane - crowd - 0.25 * dist(p, spot) - 0.1 * dist(p, me)
+    };
+    let base = w.to_ours(spot);
+    let mut best = (score(spot), spot);
+    for dx in [-4.0, -2.0, 0.0, 2.0, 4.0] {
+        for dy in [-6.0, -3.0, 0.0, 3.0, 6.0] {
+            let q = config::nearest_point_in(
+                &st.target.home_range,
+                Point::new(base.x + dx, base.y + dy),
+            );
+            let q = Vec2::new(q.x.min(onside.max(base.x)), q.y);
+            let p = w.from_ours(q);
+            let v = score(p);
+            if v > best.0 {
+                best = (v, p);
+            }
+        }
+    }
+    best.1
 }
 
 /// Go for the ball if I'm the team's fastest to it (a teammate who announced it goes for
