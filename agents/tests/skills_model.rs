@@ -2,7 +2,7 @@
 //! rcssserver's geometry and the skill's job.
 
 use agents::skills::ball::{Clear, Dribble, HoldBall, KickOff};
-use agents::skills::body::{GoTo, TurnTo};
+use agents::skills::body::{GoTo, StaminaPolicy, TurnTo, dash_power_for_stamina, paced_power};
 use agents::skills::goalie::{GoalieMoveWithBall, GoaliePosition, guard_point};
 use agents::skills::kick::{KickSpeed, KickTo};
 use agents::skills::neck::{NeckControl, ScanField, SearchBall};
@@ -605,4 +605,31 @@ fn block_gets_goal_side_of_the_ball() {
         matches!(o.body(), Some(BodyCommand::Dash { power, .. }) if power > 0.0),
         "facing the ball in its way: dash at it: {o:?}"
     );
+}
+
+// ---------------------------------------------------------------------- stamina
+
+/// Positioning paces itself to the half's stamina capacity: about 45 a cycle can be
+/// refilled over a half with rcssserver 19's defaults, so a fresh player jogs at half
+/// again that, and one whose capacity is gone late in the half barely moves; the urgent
+/// policy keeps stamina above the effort threshold.
+#[test]
+fn positioning_paces_to_the_stamina_capacity_left() {
+    let mut w = world(Side::Left, false, v2(0.0, 0.0), 0.0);
+    let fresh = paced_power(&w);
+    let expected = (130600.0 + 8000.0 - 0.3 * 8000.0) / 3000.0 * 1.5;
+    assert!((fresh - expected).abs() < 1e-6, "{fresh} vs {expected}");
+    w.game_mut().time = 2900;
+    w.me_mut().capacity = 0.0;
+    w.me_mut().stamina = 3000.0;
+    assert_eq!(paced_power(&w), 20.0, "spent: the floor");
+    // Early in the second half the capacity is back (the server refills it).
+    w.game_mut().time = 3000;
+    w.me_mut().capacity = 130600.0;
+    w.me_mut().stamina = 8000.0;
+    assert!((paced_power(&w) - expected).abs() < 1e-6);
+    // Urgent dashes stop short of the effort threshold.
+    w.me_mut().stamina = 2600.0;
+    let p = dash_power_for_stamina(w.me(), w.params(), 100.0, StaminaPolicy::urgent(w.params()));
+    assert!(2600.0 + 45.0 - p >= 0.3 * 8000.0, "{p}");
 }

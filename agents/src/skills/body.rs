@@ -29,16 +29,42 @@ impl StaminaPolicy {
             reserve: p.recover_threshold() + 300.0,
         }
     }
-    /// Only keep half the effort threshold (for winning the ball, a last-ditch tackle).
+    /// Keep the effort threshold (for winning the ball): below it rcssserver takes
+    /// `effort_dec` off the effort every cycle, and gives it back only above
+    /// `effort_inc_thr * stamina_max`, which a player who keeps running never reaches
+    /// again. Measured: forwards at effort 0.43 by the end of a half.
     pub fn urgent(p: &Params) -> StaminaPolicy {
         StaminaPolicy {
-            reserve: p.effort_threshold() * 0.5,
+            reserve: p.effort_threshold() + 100.0,
         }
     }
     /// Spend everything.
     pub fn none() -> StaminaPolicy {
         StaminaPolicy { reserve: 0.0 }
     }
+}
+
+/// The dash power a move that can wait (positioning) may use. rcssserver 19 refills
+/// stamina only out of the half's `stamina_capacity` (`Player::updateStamina`): over a
+/// half a player can spend about `stamina_capacity + stamina_max`, some 45 a cycle on
+/// average with the defaults, where a full dash costs 100. A team that runs at full
+/// power to every new spot empties it two thirds through the half and then crawls
+/// (measured: midfielders at capacity 0 by cycle 2950). So positioning paces itself to
+/// what is left: half again the budget a cycle for the rest of the half, at least 20.
+/// Without a capacity (negative) it is not limited.
+pub fn paced_power(w: &WorldState) -> f64 {
+    let me = w.me();
+    let params = w.params();
+    let sp = &params.server;
+    if sp.stamina_capacity < 0.0 || !me.capacity.is_finite() || sp.half_time <= 0 {
+        return sp.max_dash_power;
+    }
+    // rcssserver's half_time is in seconds of 10 cycles.
+    let half = f64::from(sp.half_time) * 10.0;
+    let into = f64::from(w.time()) % half;
+    let left = (half - into).max(50.0);
+    let budget = (me.capacity + me.stamina - params.recover_threshold()) / left;
+    (budget * 1.5).clampf(20.0, sp.max_dash_power)
 }
 
 /// The dash power (0..=`max_dash_power`) closest to `wanted` that keeps stamina above

@@ -17,7 +17,7 @@
 use config::Point;
 
 use crate::skills::ball::{Clear, Dribble, HoldBall, KickOff, Pass, Shoot};
-use crate::skills::body::{GoTo, StaminaPolicy, TurnTo};
+use crate::skills::body::{GoTo, StaminaPolicy, TurnTo, paced_power};
 use crate::skills::goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
 use crate::skills::intercept::Intercept;
 use crate::skills::kick::{KickSpeed, KickTo};
@@ -303,7 +303,15 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     if !st.rigid && st.target.home.x > -30.0 && w.interceptions().our_team_first() {
         spot = open_spot(w, st, spot, ball.pos.value);
     }
-    go_or_face(w, spot, 1.5, d, "position");
+    let o = GoTo::new(spot)
+        .tolerance(1.5)
+        .max_power(paced_power(w))
+        .execute(w);
+    if !set(d, o, "position")
+        && let Some(b) = w.ball()
+    {
+        set(d, TurnTo::point(b.pos.value).execute(w), "position");
+    }
 }
 
 /// In possession, a receiver gets open: the point near its position's spot (within 4 m
