@@ -115,11 +115,22 @@ pub struct Shoot {
     /// At most this many kicks (default 2: a positioning kick when the ball is badly
     /// placed; 1 for a one-touch shot).
     pub max_kicks: Option<u8>,
+    /// The point to shoot at, when the caller has chosen it with [`best_target`]
+    /// already this cycle (default: chosen here).
+    pub target: Option<Vec2>,
 }
 
 impl Shoot {
     pub fn new() -> Shoot {
-        Shoot { max_kicks: None }
+        Shoot {
+            max_kicks: None,
+            target: None,
+        }
+    }
+    /// Shoot at a target chosen this cycle (saves choosing it twice).
+    pub fn at(mut self, target: Vec2) -> Shoot {
+        self.target = Some(target);
+        self
     }
     pub fn max_kicks(mut self, n: u8) -> Shoot {
         self.max_kicks = Some(n.clamp(1, 3));
@@ -130,7 +141,7 @@ impl Shoot {
         if let Err(e) = kickable(w) {
             return Outcome::Unable(e);
         }
-        let Some(t) = best_target(w) else {
+        let Some(point) = self.target.or_else(|| best_target(w).map(|t| t.point)) else {
             return Outcome::Unable(Unable::NoTarget);
         };
         // An opponent within reach of the ball: no time for a positioning kick.
@@ -139,7 +150,7 @@ impl Shoot {
             .nearest_opponent_to(b)
             .is_some_and(|o| (o.pos.value - b).norm() < 2.5);
         let kicks = self.max_kicks.unwrap_or(if pressed { 1 } else { 2 });
-        KickTo::new(t.point, KickSpeed::Max)
+        KickTo::new(point, KickSpeed::Max)
             .max_kicks(kicks)
             .execute(w)
     }

@@ -210,7 +210,7 @@ fn our_set_play(w: &WorldState, st: &InternalState, d: &mut Decision) {
             if w.game().mode().kind == crate::world::ModeKind::KickOff {
                 KickOff::new(w.from_ours(Vec2::new(-8.0, 0.0))).execute(w)
             } else {
-                on_ball_choice(w, st, d)
+                on_ball_choice(w, d)
             }
         }
     };
@@ -250,7 +250,7 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     };
     let avoiding = st.memory.avoid_ball_until.is_some();
     if w.me().kickable && !avoiding {
-        let o = on_ball_choice(w, st, d);
+        let o = on_ball_choice(w, d);
         set(d, o, d.label);
         return;
     }
@@ -421,7 +421,7 @@ fn to_point(p: Vec2) -> Point {
 
 /// With the ball at my feet: shoot, pass, dribble, clear or hold (CMUnited's order of
 /// preference, by where I am and how free I am).
-fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outcome {
+fn on_ball_choice(w: &WorldState, d: &mut Decision) -> Outcome {
     let me = w.me().pos;
     let ours = w.to_ours(me);
     let goal = w.their_goal();
@@ -443,12 +443,14 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
         && t.score_deg > 3.0
     {
         d.label = "shoot";
-        return Shoot::new().execute(w);
+        return Shoot::new().at(t.point).execute(w);
     }
+    // One list of the opponents a pass must get past, for both pass checks.
+    let opponents = path_opponents(w);
     // A through ball into the space behind their back line, for a forward to run onto:
     // the way past a deep defence (and the only way to shoot from close range).
     if to_goal < 45.0
-        && let Some((unum, target)) = best_through_pass(w)
+        && let Some((unum, target)) = best_through_pass(w, &opponents)
     {
         d.label = "through-pass";
         d.passed_to = Some((unum, target));
@@ -457,7 +459,7 @@ fn on_ball_choice(w: &WorldState, st: &InternalState, d: &mut Decision) -> Outco
             return o;
         }
     }
-    let pass = best_pass(w, st);
+    let pass = best_pass(w, &opponents);
     let pressed = pressure < 3.5;
     // Pressed within range of their goal, a shot is worth more than losing the ball.
     if pressed && to_goal < 25.0 && pass.is_none() {
@@ -568,12 +570,11 @@ fn path_margin(
 /// before the ball gets there (opponent speed one metre a cycle, plus its kickable
 /// reach, a cycle's reaction). The score prefers passes that gain ground toward their
 /// goal and reach a free receiver.
-fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
+fn best_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2, f64)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
     let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
     let sp = &w.params().server;
-    let opponents = path_opponents(w);
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.4 && !t.goalie) {
         let Some(unum) = t.unum else { continue };
@@ -589,7 +590,7 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
         }
         // Step the ball along the pass and check every opponent against every point.
         let v0 = crate::world::motion::ball_first_speed_for(sp, len, 1.2).min(sp.ball_speed_max);
-        let (margin, travelled) = path_margin(sp, me, line / len, v0, len, &opponents);
+        let (margin, travelled) = path_margin(sp, me, line / len, v0, len, opponents);
         if margin <= 0.0 || travelled < len * 0.9 {
             continue;
         }
@@ -613,12 +614,11 @@ fn best_pass(w: &WorldState, _st: &InternalState) -> Option<(u8, Vec2, f64)> {
 /// two cycles after the ball (arriving at 0.8 m/s) and every opponent needs at least two
 /// cycles more than both; nothing may cut the ball's path. The point nearest their goal
 /// wins.
-fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
+fn best_through_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
     let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
     let sp = &w.params().server;
-    let opponents = path_opponents(w);
     let goal = w.their_goal();
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.5 && !t.goalie) {
@@ -657,7 +657,7 @@ fn best_through_pass(w: &WorldState) -> Option<(u8, Vec2)> {
                 continue;
             }
             // Nothing cuts the path on the way.
-            if path_margin(sp, me, (target - me) / len, v0, len, &opponents).0 <= 0.0 {
+            if path_margin(sp, me, (target - me) / len, v0, len, opponents).0 <= 0.0 {
                 continue;
             }
             let score = -dist(target, goal);
