@@ -145,7 +145,7 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
         fastest_teammate,
         my_ball_cycles: table.self_cycles,
         goalie: st.goalie,
-        offside_line: Some(w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x),
+        offside_line: Some(w.offside_line_ours()),
         my_kicks: w.me().counters.kick,
         our_ball: table.our_team_first(),
     }

@@ -45,10 +45,8 @@ impl Tackle {
     /// The chance that a tackle now succeeds (rcssserver's formula above), from the
     /// believed ball and my body.
     pub fn probability(w: &WorldState) -> Option<f64> {
-        let b = w.ball()?;
-        let me = w.me();
+        let rel = ball_in_body_frame(w)?;
         let sp = &w.params().server;
-        let rel = rotate(b.pos.value - me.pos, -me.body);
         let reach = if rel.x > 0.0 {
             sp.tackle_dist
         } else {
@@ -66,9 +64,9 @@ impl Tackle {
     /// protocol 12 and later.
     pub fn power(w: &WorldState, rel_dir: f64) -> f64 {
         let sp = &w.params().server;
-        let Some(b) = w.ball() else { return 0.0 };
-        let me = w.me();
-        let rel = rotate(b.pos.value - me.pos, -me.body);
+        let Some(rel) = ball_in_body_frame(w) else {
+            return 0.0;
+        };
         let ball_angle = rel.y.atan2(rel.x).to_degrees().abs();
         let a = norm_deg(rel_dir).abs();
         (sp.max_back_tackle_power
@@ -113,6 +111,13 @@ impl Tackle {
             }),
         }
     }
+}
+
+/// The believed ball in my body frame (x ahead, y to the left), as rcssserver's
+/// tackle sees it.
+fn ball_in_body_frame(w: &WorldState) -> Option<Vec2> {
+    let me = w.me();
+    Some(rotate(w.ball()?.pos.value - me.pos, -me.body))
 }
 
 /// An opponent who can kick the ball now (within its kickable area, a margin added for
@@ -168,15 +173,14 @@ impl Block {
             return Outcome::Unable(Unable::Unreachable);
         };
         let ahead = (me - b).dot(&(self.goal - b)) > 0.0;
-        if ahead && (me - b).norm() < 4.0 {
-            // In its way: go straight at the ball, which faces me to it.
-            return GoTo::new(b)
-                .tolerance(0.3)
-                .stamina(StaminaPolicy::urgent(w.params()))
-                .execute(w);
-        }
-        GoTo::new(p)
-            .tolerance(0.5)
+        // In its way: go straight at the ball, which faces me to it.
+        let (target, tolerance) = if ahead && (me - b).norm() < 4.0 {
+            (b, 0.3)
+        } else {
+            (p, 0.5)
+        };
+        GoTo::new(target)
+            .tolerance(tolerance)
             .stamina(StaminaPolicy::urgent(w.params()))
             .execute(w)
     }

@@ -352,6 +352,30 @@ pub fn target_in(f: &Formation, position: u8, ctx: &SpotContext, rigid: bool) ->
     }
 }
 
+/// Which line a position plays in, by its home depth (the team attacks +x): the
+/// positioning rules move each line by its own distances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Line {
+    /// Home beyond x = -12.
+    Forward,
+    /// Home beyond x = -30.
+    Midfield,
+    /// The back line and the goalie.
+    Back,
+}
+
+impl Line {
+    pub fn of(home: Point) -> Line {
+        if home.x > -12.0 {
+            Line::Forward
+        } else if home.x > -30.0 {
+            Line::Midfield
+        } else {
+            Line::Back
+        }
+    }
+}
+
 /// Within the home range, move toward the ball by the position's reaction; stay onside.
 /// In possession, attackers get in front of the ball to receive passes.
 fn flexible_spot(
@@ -368,7 +392,8 @@ fn flexible_spot(
     };
     // Forwards stay up when the ball is behind them, ready for the counter-attack; the
     // rest of the team drops with the ball.
-    let pull_x = if p.home.x > -12.0 && ball.x < p.home.x {
+    let line = Line::of(p.home);
+    let pull_x = if line == Line::Forward && ball.x < p.home.x {
         pull * 0.4
     } else {
         pull
@@ -381,12 +406,10 @@ fn flexible_spot(
         // A loose or contested ball in their half: the forwards stay level with it and
         // the midfield close behind, for the second ball and the rebound (their pull
         // alone leaves a forward 15 m short of a ball in their penalty area).
-        let behind = if p.home.x > -12.0 {
-            2.0
-        } else if p.home.x > -30.0 {
-            10.0
-        } else {
-            f64::INFINITY
+        let behind = match line {
+            Line::Forward => 2.0,
+            Line::Midfield => 10.0,
+            Line::Back => f64::INFINITY,
         };
         wanted.x = wanted.x.max(ball.x - behind);
     }
@@ -394,12 +417,10 @@ fn flexible_spot(
         // In possession the team moves up: how far ahead of the ball each line plays,
         // by its home depth (forwards ahead to receive, midfield level, the back line
         // behind), in its own lane rather than the ball's.
-        let ahead = if p.home.x > -12.0 {
-            18.0
-        } else if p.home.x > -30.0 {
-            6.0
-        } else {
-            -12.0
+        let ahead = match line {
+            Line::Forward => 18.0,
+            Line::Midfield => 6.0,
+            Line::Back => -12.0,
         };
         wanted.x = wanted.x.max(ball.x + ahead);
         wanted.y = p.home.y + 0.35 * (ball.y - p.home.y);

@@ -26,6 +26,7 @@ use crate::skills::tackle::{self, Block, Tackle};
 use crate::skills::{Outcome, shoot};
 use crate::world::{BodyCommand, Commands, Vec2, WorldState};
 
+use super::behaviours::Line;
 use super::internal::{InternalState, SetPlayAction};
 
 /// The least success probability worth a tackle: a miss freezes the tackler for
@@ -109,7 +110,12 @@ fn finish_neck(w: &WorldState, d: &mut Decision) {
 
 /// Go to `p` unless within `tol`; then face the ball.
 fn go_or_face(w: &WorldState, p: Vec2, tol: f64, d: &mut Decision, label: &'static str) {
-    let o = GoTo::new(p).tolerance(tol).execute(w);
+    go_or_face_with(w, GoTo::new(p).tolerance(tol), d, label);
+}
+
+/// [`go_or_face`] with a `GoTo` set up by the caller (a power cap, say).
+fn go_or_face_with(w: &WorldState, go: GoTo, d: &mut Decision, label: &'static str) {
+    let o = go.execute(w);
     if !set(d, o, label)
         && let Some(b) = w.ball()
     {
@@ -256,7 +262,8 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     }
     // An opponent can kick the ball and I cannot: tackle it away when the tackle
     // is likely to succeed (a failed one freezes me for `tackle_cycles` all the same).
-    if !avoiding && tackle::opponent_controls(w, 0.2) {
+    let theirs = !avoiding && tackle::opponent_controls(w, 0.2);
+    if theirs {
         let o = Tackle::toward(w, w.their_goal())
             .min_probability(TACKLE_PROBABILITY)
             .execute(w);
@@ -268,7 +275,7 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         d.chasing = true;
         // The ball is at an opponent's feet: block its way to our goal rather than
         // run after the ball.
-        if tackle::opponent_controls(w, 0.2) {
+        if theirs {
             let o = Block::new(w.our_goal()).execute(w);
             if set(d, o, "block") {
                 return;
@@ -300,18 +307,11 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     }
     let mut spot = abs(w, st.target.spot);
     // The back line keeps its shape (see `apply_hold_line`).
-    if !st.rigid && st.target.home.x > -30.0 && w.interceptions().our_team_first() {
+    if !st.rigid && Line::of(st.target.home) != Line::Back && w.interceptions().our_team_first() {
         spot = open_spot(w, st, spot, ball.pos.value);
     }
-    let o = GoTo::new(spot)
-        .tolerance(1.5)
-        .max_power(paced_power(w))
-        .execute(w);
-    if !set(d, o, "position")
-        && let Some(b) = w.ball()
-    {
-        set(d, TurnTo::point(b.pos.value).execute(w), "position");
-    }
+    let go = GoTo::new(spot).tolerance(1.5).max_power(paced_power(w));
+    go_or_face_with(w, go, d, "position");
 }
 
 /// In possession, a receiver gets open: the point near its position's spot (within 4 m
@@ -330,7 +330,7 @@ pub fn open_spot(w: &WorldState, st: &InternalState, spot: Vec2, ball: Vec2) -> 
         .filter(|t| t.confidence() > 0.2 && !t.goalie)
         .map(|t| t.pos.value)
         .collect();
-    let onside = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x - 0.7;
+    let onside = w.offside_line_ours() - 0.7;
     let me = w.me().pos;
     let score = |p: Vec2| {
         let open = opponents
@@ -573,7 +573,7 @@ fn path_margin(
 fn best_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2, f64)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
-    let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
+    let offside_x = w.offside_line_ours();
     let sp = &w.params().server;
     let mut best: Option<(f64, u8, Vec2)> = None;
     for t in w.teammates().filter(|t| t.confidence() > 0.4 && !t.goalie) {
@@ -617,7 +617,7 @@ fn best_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2, f64
 fn best_through_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
-    let offside_x = w.to_ours(Vec2::new(w.offside_line_x(), 0.0)).x;
+    let offside_x = w.offside_line_ours();
     let sp = &w.params().server;
     let goal = w.their_goal();
     let mut best: Option<(f64, u8, Vec2)> = None;

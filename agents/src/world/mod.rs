@@ -340,6 +340,10 @@ impl WorldState {
     pub fn offside_line_x(&self) -> f64 {
         self.offside_x
     }
+    /// The x of their offside line in the "we attack +x" frame.
+    pub fn offside_line_ours(&self) -> f64 {
+        self.offside_x * self.our_sign()
+    }
     /// Teammate and opponent says heard this tick.
     pub fn heard_says(&self) -> &[Heard] {
         &self.heard
