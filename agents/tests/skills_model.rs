@@ -16,20 +16,8 @@ use agents::world::{BallState, BodyCommand, Commands, PlayerState, Team, WorldCo
 use bridge::server_msg::Heard;
 use bridge::types::{PlayMode, RefereeMsg, Side, ViewWidth};
 
-fn world(side: Side, goalie: bool, me: Vec2, body: f64) -> WorldState {
-    let mut w = WorldState::new(WorldConfig {
-        team_name: "Alpha".into(),
-        goalie,
-    });
-    w.set_identity(side, if goalie { 1 } else { 7 });
-    let m = w.me_mut();
-    m.pos = me;
-    m.body = body;
-    m.pos_age = Some(0);
-    m.body_age = Some(0);
-    w.game_mut().set_play_mode(PlayMode::PlayOn, 0);
-    w
-}
+mod common;
+use common::world;
 
 fn with_ball(mut w: WorldState, pos: Vec2, vel: Vec2) -> WorldState {
     w.set_ball(Some(BallState::new(pos, vel)));

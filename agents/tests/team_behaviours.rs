@@ -8,6 +8,8 @@ use agents::team::situation::{Phase, SeenPlayer, Situation};
 use config::{Agreement, Point, SetPlayKind};
 use proptest::prelude::*;
 
+mod common;
+
 fn situation(cycle: u32, phase: Phase, ball: Point) -> Situation {
     Situation {
         cycle,
@@ -348,19 +350,10 @@ fn forwards_stay_level_with_a_contested_ball_in_their_half() {
 fn open_spot_leaves_a_marked_spot_for_the_gap() {
     use agents::team::external::open_spot;
     use agents::world::geom::v2;
-    use agents::world::{PlayerState, Team, WorldConfig, WorldState};
-    use bridge::types::{PlayMode, Side};
+    use agents::world::{PlayerState, Team};
+    use bridge::types::Side;
     let world = |opponents: &[(f64, f64)]| {
-        let mut w = WorldState::new(WorldConfig {
-            team_name: "Alpha".into(),
-            goalie: false,
-        });
-        w.set_identity(Side::Left, 7);
-        let m = w.me_mut();
-        m.pos = v2(10.0, -5.0);
-        m.pos_age = Some(0);
-        m.body_age = Some(0);
-        w.game_mut().set_play_mode(PlayMode::PlayOn, 0);
+        let mut w = common::world(Side::Left, false, v2(10.0, -5.0), 0.0);
         for (k, &(x, y)) in opponents.iter().enumerate() {
             w.players_mut().push(PlayerState::new(
                 Some(Team::Theirs),

@@ -2,8 +2,11 @@
 //! deterministic generator. Each test crate uses part of it.
 #![allow(dead_code)]
 
+use agents::world::geom::Vec2;
+use agents::world::{WorldConfig, WorldState};
 use bridge::ServerMessage;
 use bridge::transcript::{Direction, parse};
+use bridge::types::{PlayMode, Side};
 
 /// The recorded rcssserver 19 transcripts.
 pub const FIX: &str = concat!(
@@ -38,4 +41,21 @@ impl Lcg {
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next()
     }
+}
+
+/// A world in play_on: me (unum 7, or 1 as the goalie) on `side` at `me`, facing
+/// `body`, with nothing else known.
+pub fn world(side: Side, goalie: bool, me: Vec2, body: f64) -> WorldState {
+    let mut w = WorldState::new(WorldConfig {
+        team_name: "Alpha".into(),
+        goalie,
+    });
+    w.set_identity(side, if goalie { 1 } else { 7 });
+    let m = w.me_mut();
+    m.pos = me;
+    m.body = body;
+    m.pos_age = Some(0);
+    m.body_age = Some(0);
+    w.game_mut().set_play_mode(PlayMode::PlayOn, 0);
+    w
 }
