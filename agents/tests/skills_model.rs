@@ -12,7 +12,7 @@ use agents::skills::tackle::{Block, Tackle, opponent_controls};
 use agents::skills::{Intention, Outcome, Stepped, Unable};
 use agents::world::geom::{Vec2, angle_diff, dir_deg, dist_to_segment, polar, v2};
 use agents::world::motion::{ball_step, kick_accel};
-use agents::world::{BallState, BodyCommand, Commands, PlayerState, Team, WorldConfig, WorldState};
+use agents::world::{BallState, BodyCommand, Commands, PlayerState, Team, WorldState};
 use bridge::server_msg::Heard;
 use bridge::types::{PlayMode, RefereeMsg, Side, ViewWidth};
 
