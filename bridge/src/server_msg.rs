@@ -95,10 +95,13 @@ pub enum Heard {
     Trainer(String),
     /// `(hear T online_coach_left MSG)`
     OnlineCoach { side: Side, msg: CoachMsg },
-    /// `(hear T (p "Team" N) "msg")`: a player, as the coach or trainer hears it.
+    /// `(hear T (p "Team" N) "msg")`: a player, as the coach or trainer hears it;
+    /// `(hear T (p "Team" N goalie) "msg")` when the speaker is its team's goalie
+    /// (rcssserver's coach audio serializer appends the marker after the number).
     Player {
         team: CompactString,
         unum: u8,
+        goalie: bool,
         msg: String,
     },
 }
@@ -492,10 +495,21 @@ impl ServerMessage {
                 lx.keyword("p")?;
                 let team = crate::error::latin1_compact(lx.quoted()?);
                 let unum = lx.int_as::<u8>("unum")?;
+                lx.skip_ws();
+                let goalie = if lx.peek() == Some(b')') {
+                    false
+                } else {
+                    let at = lx.pos;
+                    match lx.atom()? {
+                        b"goalie" => true,
+                        _ => return Err(lx.err_at(at, ErrorKind::BadValue("goalie marker"))),
+                    }
+                };
                 lx.close()?;
                 Heard::Player {
                     team,
                     unum,
+                    goalie,
                     msg: say_text(lx)?,
                 }
             } else {
@@ -790,11 +804,19 @@ fn write_heard(out: &mut Vec<u8>, heard: &Heard) {
             });
             msg.write(out);
         }
-        Heard::Player { team, unum, msg } => {
+        Heard::Player {
+            team,
+            unum,
+            goalie,
+            msg,
+        } => {
             out.extend_from_slice(b"(p \"");
             to_latin1(team, out);
             out.extend_from_slice(b"\" ");
             write_int(out, i64::from(*unum));
+            if *goalie {
+                out.extend_from_slice(b" goalie");
+            }
             out.extend_from_slice(b") ");
             quoted(out, msg);
         }

@@ -26,6 +26,9 @@ fn corpus() -> &'static Vec<Vec<u8>> {
                 }
             }
         }
+        // Forms real clients produce that the recorded fixtures lack (issue 12): an
+        // online coach hearing a goalie's say.
+        out.push(br#"(hear 1969 (p "HELIOS_B" 1 goalie) "RkfZO L0(o")"#.to_vec());
         out.sort();
         out.dedup();
         out

@@ -263,7 +263,14 @@ fn heard() -> impl Strategy<Value = Heard> {
             ]
         )
             .prop_map(|(side, msg)| Heard::OnlineCoach { side, msg }),
-        (name(), 1u8..=11, text()).prop_map(|(team, unum, msg)| Heard::Player { team, unum, msg }),
+        (name(), 1u8..=11, any::<bool>(), text()).prop_map(|(team, unum, goalie, msg)| {
+            Heard::Player {
+                team,
+                unum,
+                goalie,
+                msg,
+            }
+        }),
     ]
 }
 

@@ -314,3 +314,45 @@ fn a_monitor_gets_parameters_then_a_show_per_cycle_and_can_kick_off() {
     s.advance();
     assert!(out(&mut s).iter().all(|x| x.0 != m));
 }
+
+/// Issue 12, item 2: rcssserver tells an online coach that the speaker is a goalie,
+/// `(hear T (p "Team" N goalie) "msg")`; a field player's say has no marker.
+#[test]
+fn the_online_coach_hears_a_goalie_say_with_the_goalie_marker() {
+    let mut s = session_with(|_| {});
+    let g = init(&mut s, 5000, "(init Alpha (version 19) (goalie))")[0].0;
+    let f = init(&mut s, 5001, "(init Alpha (version 19))")[0].0;
+    s.handle(Port::Coach, addr(5200), b"(init Alpha (version 19))\0");
+    let coach = out(&mut s)[0].0;
+    s.handle(g, addr(5000), b"(say \"RkfZO L0(o\")\0");
+    s.handle(f, addr(5001), b"(say \"abc\")\0");
+    let mut heard = Vec::new();
+    for _ in 0..3 {
+        s.advance();
+        s.handle(g, addr(5000), b"(done)\0");
+        s.handle(f, addr(5001), b"(done)\0");
+        heard.extend(
+            out(&mut s)
+                .into_iter()
+                .filter(|m| m.0 == coach && m.1.starts_with("(hear "))
+                .map(|m| m.1),
+        );
+    }
+    assert!(
+        heard
+            .iter()
+            .any(|m| m.ends_with("(p \"Alpha\" 1 goalie) \"RkfZO L0(o\")")),
+        "{heard:?}"
+    );
+    assert!(
+        heard
+            .iter()
+            .any(|m| m.ends_with("(p \"Alpha\" 2) \"abc\")")),
+        "{heard:?}"
+    );
+    // And the coach's own decoder reads both forms.
+    for m in &heard {
+        bridge::AnyMessage::decode(bridge::ClientKind::OnlineCoach, true, m.as_bytes())
+            .unwrap_or_else(|e| panic!("{m}: {e}"));
+    }
+}

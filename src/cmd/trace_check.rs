@@ -5,7 +5,7 @@
 //! Per-file summaries go to stderr (with `-v`, the worst samples too); stdout gets
 //! exactly one line:
 //! `checked N samples, K outside tolerance, max position error E m, max velocity error V m/s`.
-//! The exit status is 1 when more than 1% of the samples are outside tolerance.
+//! The exit status is 1 when any sample is outside tolerance, so scripts can rely on it.
 
 use std::path::PathBuf;
 
@@ -36,7 +36,7 @@ pub fn run(args: Args, verbose: bool) -> Result<()> {
     }
     eprint!("{text}");
     println!("{}", total.summary_line());
-    if total.outside_fraction() > 0.01 {
+    if total.outside > 0 {
         std::process::exit(1);
     }
     Ok(())

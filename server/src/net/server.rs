@@ -367,6 +367,16 @@ async fn drive<E: Engine>(
         'run: loop {
             match session.advance() {
                 Advance::WaitDone => {
+                    // rcssserver sleeps before it sends `(think)` (see
+                    // `Session::think_delay`); what arrives meanwhile waits in the
+                    // queue, as it waits in rcssserver's sockets.
+                    let delay = session.think_delay();
+                    if !delay.is_zero() {
+                        tokio::select! {
+                            _ = tokio::time::sleep(delay) => {}
+                            _ = &mut stop => break 'run,
+                        }
+                    }
                     shell.flush(&mut session);
                     let deadline =
                         tokio::time::Instant::now() + Duration::from_millis(THINK_TIMEOUT_MS);

@@ -48,6 +48,13 @@ pub const THINK_TIMEOUT_MS: u64 = 1250;
 pub const MAX_MISSED_DONES: u32 = 20;
 /// The `(think)` of the timer period an idle server waits at (see [`Session::advance`]).
 pub const PARK_THINK_PHASE: i64 = 2;
+
+/// rcssserver's sleep before each `(think)` while the time is 0 (stadium.cpp,
+/// `doSendThink`).
+pub const THINK_DELAY_AT_TIME_0_MS: u64 = 50;
+
+/// rcssserver's sleep every 32nd `(think)` while monitors are connected (same place).
+pub const MONITOR_THINK_DELAY_MS: u64 = 20;
 /// Protocol versions with their own formats here; others are mapped into this range.
 pub const MIN_VERSION: u32 = 15;
 pub const MAX_VERSION: u32 = 19;
@@ -173,6 +180,11 @@ pub struct Session<E: Engine> {
     views_stale: bool,
     game_over: bool,
     thinks: u64,
+    /// How long the front end holds the latest `(think)` back (rcssserver's
+    /// `Stadium::doSendThink` sleeps).
+    think_delay_ms: u64,
+    /// Thinks since the last 20 ms monitor pause.
+    monitor_wait_count: u32,
     observer: Option<Box<dyn Observer<E>>>,
     finished: bool,
 }
@@ -213,6 +225,8 @@ impl<E: Engine> Session<E> {
             views_stale: true,
             game_over: false,
             thinks: 0,
+            think_delay_ms: 0,
+            monitor_wait_count: 0,
             observer: None,
             finished: false,
         }
@@ -254,6 +268,16 @@ impl<E: Engine> Session<E> {
     /// How many `(think)` rounds went out.
     pub fn thinks(&self) -> u64 {
         self.thinks
+    }
+
+    /// How long the front end should wait before it sends the `(think)` that
+    /// [`Session::advance`] just queued (synch mode). rcssserver's
+    /// `Stadium::doSendThink` sleeps 50 ms while the time is still 0, so clients
+    /// that connect over a few seconds get in before `connect_wait` (counted in
+    /// steps) runs out; with monitors connected it also sleeps 20 ms every 32nd
+    /// think. The session itself never reads the clock: it only says how long.
+    pub fn think_delay(&self) -> std::time::Duration {
+        std::time::Duration::from_millis(self.think_delay_ms)
     }
 
     /// The next datagram to send, if any: (from, to, bytes).
@@ -727,10 +751,11 @@ impl<E: Engine> Session<E> {
                     return;
                 }
                 let reply = self.engine.player_command(side, unum, cmd);
-                let pos = self.player_pos(side, unum);
+                let (pos, goalie) = self.player_pos_goalie(side, unum);
                 self.said.push(Said {
                     side,
                     unum,
+                    goalie,
                     pos,
                     msg: msg.clone(),
                 });
@@ -778,13 +803,15 @@ impl<E: Engine> Session<E> {
         }
     }
 
-    fn player_pos(&mut self, side: Side, unum: u8) -> crate::percept::Vec2 {
+    /// Where a player is, and whether it is its team's goalie (the coach hears a
+    /// goalie's say as `(p "Team" N goalie)`).
+    fn player_pos_goalie(&mut self, side: Side, unum: u8) -> (crate::percept::Vec2, bool) {
         self.views_stale = true;
         self.refresh_views();
         self.views
             .iter()
             .find(|v| v.seen.side == side && v.seen.unum == unum)
-            .map(|v| v.seen.pos)
+            .map(|v| (v.seen.pos, v.seen.goalie))
             .unwrap_or_default()
     }
 
@@ -1399,6 +1426,7 @@ impl<E: Engine> Session<E> {
                             heard: Heard::Player {
                                 team,
                                 unum: s.unum,
+                                goalie: s.goalie,
                                 msg: s.msg.clone(),
                             },
                         };
@@ -1554,6 +1582,25 @@ impl<E: Engine> Session<E> {
     /// Send `(think)`; true when someone must answer.
     fn think(&mut self) -> bool {
         self.thinks += 1;
+        // rcssserver 19 stadium.cpp, doSendThink: `time() <= 0` sleeps 50 ms;
+        // otherwise, with monitors, every 32nd call sleeps 20 ms.
+        self.think_delay_ms = if self.engine.time() == 0 {
+            THINK_DELAY_AT_TIME_0_MS
+        } else if self
+            .clients
+            .iter()
+            .any(|c| c.alive && c.kind == Kind::Monitor)
+        {
+            self.monitor_wait_count += 1;
+            if self.monitor_wait_count >= 32 {
+                self.monitor_wait_count = 0;
+                MONITOR_THINK_DELAY_MS
+            } else {
+                0
+            }
+        } else {
+            0
+        };
         for c in &mut self.clients {
             c.datagrams_this_cycle = 0;
         }
