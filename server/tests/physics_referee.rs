@@ -620,3 +620,79 @@ fn auto_mode_kicks_off_and_ends_the_game() {
     }
     assert_eq!(over, 1);
 }
+
+/// Issue 12, item 6: rcssserver clears a player's state bits after the step's show is
+/// written (`resetState` after `sendDisp`), so the show after a catch carries CATCH
+/// (and CATCH_FAULT for a miss). Ours cleared them before the step, and wrote 9
+/// (STAND | GOALIE) where rcssserver wrote 0x39 or 0x459 (`goalie.rcg`).
+#[test]
+fn the_show_after_a_catch_carries_the_catch_bits_until_reset_state() {
+    use server::sim::object::state;
+    let mut g = game(params(|sp| sp.catch_probability = 1.0), &[true], &[]);
+    g.start();
+    let k = g.left[0];
+    // Out of reach: a catch fault bit, as in goalie.rcg's show 5.
+    g.place(k, -45.0, 0.0, 0.0);
+    g.ball(-40.0, 0.0, (0.0, 0.0));
+    g.step();
+    g.world.reset_state();
+    g.cmd(k, PlayerCommand::Catch { dir: 0.0 });
+    g.step();
+    let st = g.world.player(k).unwrap().state;
+    assert_eq!(
+        st,
+        state::STAND | state::GOALIE | state::CATCH | state::CATCH_FAULT,
+        "{st:#x}"
+    );
+    g.world.reset_state();
+    assert_eq!(
+        g.world.player(k).unwrap().state,
+        state::STAND | state::GOALIE
+    );
+    // A kick keeps its bit for exactly one show.
+    g.ball(-44.5, 0.0, (0.0, 0.0));
+    g.cmd(
+        k,
+        PlayerCommand::Kick {
+            power: 10.0,
+            dir: 0.0,
+        },
+    );
+    g.step();
+    assert_ne!(g.world.player(k).unwrap().state & state::KICK, 0);
+    g.world.reset_state();
+    assert_eq!(g.world.player(k).unwrap().state & state::KICK, 0);
+}
+
+/// Issue 12, item 4: rcssserver 19 (leg.cpp, `Leg::calcDashAccel`) takes the side-dash
+/// rate from the direction rounded to `dash_angle_step`: `(dash 100 37.4)` with the
+/// default step 1 dashes at 37 degrees with the rate of 37 degrees. Ours used the rate
+/// of 37.4 and fell 0.355 % short every cycle.
+#[test]
+fn a_directional_dash_takes_its_rate_from_the_rounded_direction() {
+    let mut g = game(params(|_| {}), &[false], &[]);
+    g.start();
+    let a = g.left[0];
+    g.place(a, 0.0, 10.0, 0.0);
+    g.cmd(
+        a,
+        PlayerCommand::Dash {
+            power: 100.0,
+            dir: Some(37.4),
+        },
+    );
+    let (effort, dpr, decay) = {
+        let p = g.world.player(a).unwrap();
+        (p.effort, p.ptype.dash_power_rate, p.ptype.player_decay)
+    };
+    g.step();
+    let sp = ServerParams::default();
+    let rate = sp.side_dash_rate + (1.0 - sp.side_dash_rate) * (1.0 - 37.0 / 90.0);
+    let accel = effort * 100.0 * rate * dpr;
+    let v = g.world.player(a).unwrap().vel();
+    let want = Vec2::polar(accel * decay, 37f64.to_radians());
+    assert!(
+        (v.x - want.x).abs() < 1e-12 && (v.y - want.y).abs() < 1e-12,
+        "vel {v:?}, rcssserver's {want:?}"
+    );
+}

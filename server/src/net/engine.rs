@@ -70,6 +70,9 @@ pub trait Engine: Send {
     fn coach_command(&mut self, side: Side, cmd: &CoachCommand) -> Vec<ServerMessage>;
     /// One simulation cycle.
     fn step(&mut self);
+    /// The step's show and monitor frames are out: clear what only that show
+    /// carries (rcssserver's `resetState` after `sendDisp`).
+    fn end_step(&mut self) {}
     fn drain_events(&mut self, out: &mut Vec<EngineEvent>);
     fn ball(&self) -> Body;
     /// Every enabled player, in the stadium's order.

@@ -1262,6 +1262,8 @@ impl<E: Engine> Session<E> {
         if let Some(o) = self.observer.as_mut() {
             o.step(&self.engine);
         }
+        // The show of this step is written; now the command-phase bits go.
+        self.engine.end_step();
         let sp = self.engine.server_params();
         let (inc, max) = (sp.hear_inc, sp.hear_max);
         for c in &mut self.clients {

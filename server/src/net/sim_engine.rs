@@ -131,6 +131,10 @@ impl Engine for SimEngine {
         self.events.extend(ev);
     }
 
+    fn end_step(&mut self) {
+        self.world.reset_state();
+    }
+
     fn drain_events(&mut self, out: &mut Vec<EngineEvent>) {
         self.events.extend(self.world.drain_events());
         out.extend(self.events.drain(..).map(|e| match e {

@@ -214,10 +214,16 @@ fn inc_object<R: Rng + ?Sized>(obj: &mut Object, env: &IncEnv, rng: &mut R) -> b
 }
 
 impl World {
-    /// One simulation cycle. Returns every queued event (those of commands not yet
-    /// drained first, then the step's own).
-    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Vec<Event> {
-        // 1. resetState, resetCommandFlags, incArmAge
+    /// rcssserver's `Player::resetState`, which `Stadium::step` runs for every player
+    /// *after* `sendDisp` wrote the step's show: keep STAND, GOALIE, DISCARD and the
+    /// cards, KICK while `kick_cycles > 0`, TACKLE while `tackle_cycles > 0`,
+    /// FOUL_CHARGED while `foul_cycles > 0` (the counters as this step left them).
+    /// So the show of t+1 carries every bit the command phase of t set (CATCH,
+    /// CATCH_FAULT, BACK_PASS, the ball-collision bits of a catch), as rcssserver's
+    /// does. The front end calls it once the step's show and monitor frames are out;
+    /// [`World::step`] runs it first when nobody did.
+    pub fn reset_state(&mut self) {
+        self.state_reset_pending = false;
         for p in self.players.iter_mut() {
             let mut keep = state::STAND
                 | state::GOALIE
@@ -234,7 +240,18 @@ impl World {
                 keep |= state::FOUL_CHARGED;
             }
             p.state &= keep;
+        }
+    }
 
+    /// One simulation cycle. Returns every queued event (those of commands not yet
+    /// drained first, then the step's own).
+    pub fn step<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Vec<Event> {
+        // A caller that shows nothing between steps never called `reset_state`.
+        if self.state_reset_pending {
+            self.reset_state();
+        }
+        // 1. resetCommandFlags, incArmAge
+        for p in self.players.iter_mut() {
             if p.kick_cycles >= 0 {
                 p.kick_cycles -= 1;
             }
@@ -311,6 +328,7 @@ impl World {
         // 5. auto mode
         self.check_auto_mode();
 
+        self.state_reset_pending = true;
         std::mem::take(&mut self.events)
     }
 
@@ -338,7 +356,6 @@ impl World {
         struct LegPlan {
             power: f64,
             dir: f64,
-            raw_dir: f64,
             back: bool,
             request: f64,
         }
@@ -353,7 +370,6 @@ impl World {
             LegPlan {
                 power,
                 dir,
-                raw_dir: leg.dir,
                 back,
                 request: 0.5 * need,
             }
@@ -361,13 +377,15 @@ impl World {
         let l = plan(order.left);
         let r = plan(order.right);
         let available = p.stamina + p.ptype.extra_stamina;
-        let (lc, rc) = if l.request + r.request > available {
-            let lc = available * l.request / (l.request + r.request);
-            let rc = available * r.request / (lc + r.request);
-            (lc, rc)
-        } else {
-            (l.request, r.request)
-        };
+        // rcssserver 19 (`Player::applyDashEffect`): nothing at all below 1e-5, and
+        // the split is always applied, with its `left' + r` denominator (not only
+        // when stamina runs short), so the legs' shares round as rcssserver's do.
+        if l.request + r.request < 1.0e-5 {
+            return;
+        }
+        let c = (l.request + r.request).min(available);
+        let lc = c * l.request / (l.request + r.request);
+        let rc = c * r.request / (lc + r.request);
         let (lc, rc) = (
             if lc.is_finite() { lc } else { 0.0 },
             if rc.is_finite() { rc } else { 0.0 },
@@ -392,14 +410,15 @@ impl World {
                 consumed * 2.0
             };
             let _ = leg.power;
-            // rcssserver (leg.cpp) tests the normalised direction but computes the rate
-            // from the direction as sent.
+            // rcssserver 19's leg.cpp (`Leg::calcDashAccel`) computes the rate from the
+            // stored direction, clamped and rounded to `dash_angle_step` (issue 12: the
+            // direction as sent drifted 6 cm in 30 cycles of `(dash 100 37.4)`).
             let rate = if leg.dir.abs() > 90.0 {
                 sp.back_dash_rate
                     - ((sp.back_dash_rate - sp.side_dash_rate)
-                        * (1.0 - (leg.raw_dir.abs() - 90.0) / 90.0))
+                        * (1.0 - (leg.dir.abs() - 90.0) / 90.0))
             } else {
-                sp.side_dash_rate + ((1.0 - sp.side_dash_rate) * (1.0 - leg.raw_dir.abs() / 90.0))
+                sp.side_dash_rate + ((1.0 - sp.side_dash_rate) * (1.0 - leg.dir.abs() / 90.0))
             };
             let rate = bound(0.0, rate, 1.0);
             let mag = (effort * actual * rate * dpr).abs() / slowness;

@@ -188,6 +188,8 @@ pub struct World {
     /// ball; `M_remote_players` counts the currently connected ones).
     pub(crate) movable: Vec<PlayerId>,
     pub(crate) events: Vec<Event>,
+    /// The last step's `resetState` has not run yet (see [`World::reset_state`]).
+    pub(crate) state_reset_pending: bool,
 }
 
 pub(crate) fn side_index(side: Side) -> usize {
@@ -273,6 +275,7 @@ impl World {
             auto,
             movable: Vec::new(),
             events: Vec::new(),
+            state_reset_pending: false,
         };
         for i in 0..world.players.len() {
             world.set_player_type(PlayerId(i as u8), 0);
