@@ -39,7 +39,7 @@ helios_fail() {
 helios_need() {
   local t
   for t in unshare ip setsid ps awk grep; do
-    command -v "$t" >/dev/null 2>&1 || helios_fail "'$t' is missing (needed to run each match in a private network namespace)"
+    command -v "$t" >/dev/null 2>&1 || helios_fail "'$t' is missing (the matches need it: a private network namespace each, and their processes watched)"
   done
   [ "$(id -u)" -eq 0 ] || helios_fail "unshare -n needs root"
   [ -x "$RCSS" ] || helios_fail "the real rcssserver is missing: $RCSS"
