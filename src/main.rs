@@ -47,6 +47,9 @@ enum Command {
     Agreement(cmd::agreement::Args),
     /// Replay rcssserver physics traces against the embedded server.
     TraceCheck(cmd::trace_check::Args),
+    /// Play seeded scenarios on a real rcssserver and on the embedded server, and
+    /// compare every value each client hears (ends `DIFF scenarios=N samples=M outside=K`).
+    DiffServer(cmd::diff_server::Args),
     /// Replay a game log (.rcg[.gz]) in the browser: play/pause, seek, speed, next goal.
     Replay(cmd::replay::Args),
 }
@@ -83,6 +86,7 @@ fn main() -> Result<()> {
         Command::Coach(args) => cmd::coach::run(args),
         Command::Agreement(args) => cmd::agreement::run(args),
         Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),
+        Command::DiffServer(args) => cmd::diff_server::run(args),
         Command::Replay(args) => cmd::replay::run(args),
     }
 }

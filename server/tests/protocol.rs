@@ -356,3 +356,33 @@ fn the_online_coach_hears_a_goalie_say_with_the_goalie_marker() {
             .unwrap_or_else(|e| panic!("{m}: {e}"));
     }
 }
+
+/// Found by `diff-server` against rcssserver 19: sense_body cuts the head angle and
+/// the speed direction toward zero (`Rad2IDeg`), so `(turn_neck -15.6)` reads -15;
+/// and a trainer with `(ear on)` hears a player's say at once, stamped with the
+/// current time, before the next step.
+#[test]
+fn head_angles_are_cut_toward_zero_and_the_trainer_hears_says_at_once() {
+    let mut s = session_with(|_| {});
+    let p = init(&mut s, 5000, "(init Alpha (version 19))")[0].0;
+    s.handle(Port::Trainer, addr(5100), b"(init (version 19))\0");
+    let t = out(&mut s)[0].0;
+    s.handle(t, addr(5100), b"(ear on)\0");
+    out(&mut s);
+    s.advance();
+    s.handle(p, addr(5000), b"(turn_neck -15.6)\0");
+    s.handle(p, addr(5000), b"(say \"hi\")\0");
+    let now = out(&mut s);
+    assert!(
+        now.iter().any(|m| m.1 == "(hear 0 (p \"Alpha\" 1) \"hi\")"),
+        "{now:?}"
+    );
+    s.handle(p, addr(5000), b"(done)\0");
+    s.advance();
+    let r = out(&mut s);
+    let sb = r
+        .iter()
+        .find(|m| m.0 == p && m.1.starts_with("(sense_body "))
+        .expect("a sense_body");
+    assert!(sb.1.contains("(head_angle -15)"), "{}", sb.1);
+}

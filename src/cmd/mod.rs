@@ -3,6 +3,7 @@ pub mod bench;
 pub mod bus;
 pub mod coach;
 pub mod decode;
+pub mod diff_server;
 pub mod matchup;
 pub mod player;
 pub mod replay;

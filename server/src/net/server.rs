@@ -409,7 +409,18 @@ async fn drive<E: Engine>(
                     game_over = true;
                     break 'run;
                 }
-                Advance::Quantum => {}
+                // A think with nobody to wait for after the match began: take what
+                // has arrived, and step on.
+                Advance::Quantum => {
+                    shell.flush(&mut session);
+                    while let Ok(m) = rx.try_recv() {
+                        shell.handle(&mut session, m);
+                    }
+                    if !matches!(stop.try_recv(), Err(oneshot::error::TryRecvError::Empty)) {
+                        break 'run;
+                    }
+                    tokio::task::yield_now().await;
+                }
             }
         }
     } else {

@@ -759,6 +759,31 @@ impl<E: Engine> Session<E> {
                     pos,
                     msg: msg.clone(),
                 });
+                // rcssserver sends a player's say to the online coaches and to a
+                // trainer with `(ear on)` at once, stamped with the current time
+                // (players hear it with the next sense_body).
+                let team = CompactString::from(self.engine.team_name(side).unwrap_or(""));
+                let heard = ServerMessage::Hear {
+                    time: self.engine.time(),
+                    heard: Heard::Player {
+                        team,
+                        unum,
+                        goalie,
+                        msg: msg.clone(),
+                    },
+                };
+                for j in 0..self.clients.len() {
+                    let c = &self.clients[j];
+                    let hears = c.alive
+                        && match c.kind {
+                            Kind::Trainer => c.ear,
+                            Kind::Coach { .. } => true,
+                            _ => false,
+                        };
+                    if hears {
+                        self.send(j, &heard);
+                    }
+                }
                 if let Some(r) = reply {
                     self.send(i, &r);
                 }
@@ -1247,9 +1272,16 @@ impl<E: Engine> Session<E> {
                 // With nobody to wait for, rcssserver's loop spins; we park at the
                 // period's second think, the phase at which the p15 fixture's player
                 // connected (its quarter-step visual ticks then line up).
-                Some(false) if self.timer.think_phase() == PARK_THINK_PHASE => {
+                Some(false)
+                    if self.engine.time() == 0 && self.timer.think_phase() == PARK_THINK_PHASE =>
+                {
                     return Advance::Idle;
                 }
+                // Once the match has begun, rcssserver keeps stepping with nobody
+                // to wait for (every client left after time_over, say), so auto
+                // mode's game_over_wait ends it. The front end only polls its
+                // sockets between such thinks.
+                Some(false) => return Advance::Quantum,
                 _ => {}
             }
         }
@@ -1416,25 +1448,8 @@ impl<E: Engine> Session<E> {
                         self.send(i, &ServerMessage::Hear { time, heard: h });
                     }
                 }
-                Kind::Monitor => {}
-                Kind::Trainer | Kind::Coach { .. } => {
-                    if self.clients[i].kind == Kind::Trainer && !self.clients[i].ear {
-                        continue;
-                    }
-                    for s in &said {
-                        let team = CompactString::from(self.engine.team_name(s.side).unwrap_or(""));
-                        let m = ServerMessage::Hear {
-                            time,
-                            heard: Heard::Player {
-                                team,
-                                unum: s.unum,
-                                goalie: s.goalie,
-                                msg: s.msg.clone(),
-                            },
-                        };
-                        self.send(i, &m);
-                    }
-                }
+                // Coaches and the trainer heard it when it was said (`say_to_coaches`).
+                Kind::Monitor | Kind::Trainer | Kind::Coach { .. } => {}
             }
         }
         self.to_deliver = said;

@@ -6,7 +6,7 @@
 use bridge::body::{Arm, Collision, Focus, Foul, SenseBody, Tackle};
 use bridge::types::{ViewQuality, ViewWidth};
 
-use super::geom::{Vec2, normalize_angle, quantize, rad2deg, rad2ideg_round};
+use super::geom::{Vec2, normalize_angle, quantize, rad2deg, rad2ideg};
 
 /// A player's own state, as `sense_body` reports it.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,13 +58,14 @@ pub struct Counts {
 pub fn sense_body(s: &BodyState, time: u32, version: u32, out: &mut SenseBody) {
     let head = s.body + s.neck;
     let speed = quantize(s.vel.r(), 0.01);
-    let speed_dir = rad2ideg_round(normalize_angle(s.vel.th() - head));
+    // bodysender.cpp cuts these toward zero (`Rad2IDeg`, `(int)state.head()`).
+    let speed_dir = rad2ideg(normalize_angle(s.vel.th() - head));
     let (tdist, tdir) = match s.arm_target {
         Some(t) if s.arm_expires > 0 => {
             let d = t.minus(s.pos);
             (
                 quantize(d.r(), 0.01),
-                f64::from(rad2ideg_round(normalize_angle(d.th() - head))),
+                f64::from(rad2ideg(normalize_angle(d.th() - head))),
             )
         }
         _ => (0.0, 0.0),
@@ -77,7 +78,7 @@ pub fn sense_body(s: &BodyState, time: u32, version: u32, out: &mut SenseBody) {
         effort: s.effort,
         capacity: s.capacity,
         speed: (speed, f64::from(speed_dir)),
-        head_angle: f64::from(rad2ideg_round(s.neck)),
+        head_angle: f64::from(rad2ideg(s.neck)),
         kick: s.counts.kick,
         dash: s.counts.dash,
         turn: s.counts.turn,

@@ -80,6 +80,13 @@ pub fn normalize_angle(mut a: f64) -> f64 {
     a
 }
 
+/// rcssserver `Rad2IDeg`: degrees cut toward zero to an int (sense_body's head
+/// angle and speed direction, bodysender.cpp; `(turn_neck -15.6)` reads back -15).
+#[inline]
+pub fn rad2ideg(rad: f64) -> i32 {
+    (rad * 180.0 / PI) as i32
+}
+
 /// rcssserver `Rad2IDegRound`: `rint(rad * 180 / M_PI)` as an int.
 #[inline]
 pub fn rad2ideg_round(rad: f64) -> i32 {

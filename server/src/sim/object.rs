@@ -345,12 +345,15 @@ impl Player {
         self.ptype.player_size + ball_size + self.ptype.kickable_margin
     }
 
-    /// The `k`/`t`/`f` markers of see and see_global.
+    /// The `k`/`t`/`f` markers of see and see_global. rcssserver reads them from
+    /// the counters, not the state bits (which are gone once the step's show is
+    /// written): `t` while `tackle_cycles > 0`, `k` while `kick_cycles >= 0` (the
+    /// see after a kick, failed or not), `f` while `foul_cycles > 0`.
     pub fn flags(&self) -> bridge::see::ActionFlags {
         bridge::see::ActionFlags {
-            tackle: self.state & state::TACKLE != 0,
-            kick: self.state & state::KICK != 0,
-            foul: self.state & state::FOUL_CHARGED != 0,
+            tackle: self.tackle_cycles > 0,
+            kick: self.kick_cycles >= 0,
+            foul: self.foul_cycles > 0,
         }
     }
 

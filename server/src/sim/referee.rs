@@ -692,7 +692,11 @@ impl World {
                 }
             }
             let p = &self.players[i];
-            if p.dash_cycles <= 0 {
+            // rcssserver's `Player::dashed()` is `dash_cycles >= 0`: a dash in this
+            // cycle (1) or the cycle before (0, after the step's decrement) counts.
+            // Ours took only this cycle's, and gave 1 yellow card in 68 fouls in
+            // helios-base games where rcssserver gave 7 in 57.
+            if p.dash_cycles < 0 {
                 continue;
             }
             let mut rel = p.obj.pos - tpos;
