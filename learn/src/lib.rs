@@ -1,0 +1,31 @@
+//! `learn`: layered learning (Stone and Veloso, *Layered Learning and Flexible Teamwork
+//! in RoboCup Simulation Agents*). A layer is L_i = (F_i, O_i, T_i, M_i, h_i).
+//!
+//! Module map:
+//! - [`layer`]: the layer as types: [`layer::Layer`] (features, outputs, training-set
+//!   picker), [`layer::FeatureExtractor`], [`layer::Hypothesis`] (h_i, usable as a
+//!   behaviour or by the next layer), [`layer::fit`] (M_i).
+//! - [`mlp`]: the fully connected sigmoid net over `nalgebra`, back-propagation with the
+//!   paper's decaying weight decay, seeded and deterministic.
+//! - [`dataset`]: CSV with a header plus a JSON sidecar (seed, scenario, version, server
+//!   parameters' hash, counts, the CSV's hash); decoding never panics.
+//! - [`model`]: versioned model files with their provenance; a model that does not fit
+//!   is refused whole, with the file and the field.
+//! - [`l1`]: L1, ball interception: F1, O1, the shot scenario's seeded geometry, the
+//!   judge that labels trials from what the server reports, Table 3's tallies.
+//! - [`stats`]: proportions with Wilson 95% intervals, medians.
+//! - [`rng`]: the seeded generator.
+//!
+//! `learn` does no I/O but reading and writing its own files: no sockets, no clock. The
+//! scenarios that produce the data are run by the command line through the trainer.
+
+pub mod dataset;
+pub mod l1;
+pub mod layer;
+pub mod mlp;
+pub mod model;
+pub mod rng;
+pub mod stats;
+
+/// This crate's version, written into datasets and models.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
