@@ -8,17 +8,41 @@
 
 use config::{Agreement, Point};
 
+use crate::skills::learned::{H1, LearnedIntercept, RunHeading, f1};
+use crate::skills::{NeckControl, Outcome, Skill};
 use crate::team::behaviours::{self, Inbox, Outgoing};
 use crate::team::external::{self, Decision};
 use crate::team::internal::{InternalState, LockerRoom};
 use crate::team::situation::{Phase, SeenPlayer, Situation};
 use crate::world::{ModeKind, Vec2, Who, WorldState};
 
+/// Which ball interception the player runs.
+#[derive(Debug, Clone, Default)]
+pub enum Interception {
+    /// The analytic model ([`crate::skills::Intercept`]), the default.
+    #[default]
+    Analytic,
+    /// L1's h1 ([`crate::skills::learned`]).
+    Learned(H1),
+}
+
+/// The learned interception's commitment: the heading h1 chose and when.
+#[derive(Debug, Clone)]
+struct LearnedRun {
+    skill: LearnedIntercept,
+    heading: Option<(f64, u64)>,
+}
+
+/// A committed heading is chosen again after this many ticks (a shot's flight in the
+/// training scenario is 5 to 15 cycles).
+const LEARNED_RECOMMIT_TICKS: u64 = 15;
+
 /// One agent.
 pub struct Agent {
     pub world: WorldState,
     pub internal: InternalState,
     locker: LockerRoom,
+    learned: Option<LearnedRun>,
 }
 
 impl Agent {
@@ -35,7 +59,19 @@ impl Agent {
             world,
             internal,
             locker,
+            learned: None,
         }
+    }
+
+    /// Use this interception from now on.
+    pub fn set_interception(&mut self, i: Interception) {
+        self.learned = match i {
+            Interception::Analytic => None,
+            Interception::Learned(h1) => Some(LearnedRun {
+                skill: LearnedIntercept::new(h1),
+                heading: None,
+            }),
+        };
     }
 
     /// The locker room, for the runtime to hand agreements to (from the coach or a file).
@@ -54,9 +90,49 @@ impl Agent {
         }
         let sit = situation(&self.world, &self.internal);
         let outgoing = behaviours::run(&sit, &mut self.internal, &mut self.locker, inbox);
-        let decision = external::decide(&self.world, &self.internal);
+        let mut decision = external::decide(&self.world, &self.internal);
+        if let Some(run) = self.learned.as_mut() {
+            learned_intercept(&self.world, run, &mut decision);
+        }
         (decision, outgoing)
     }
+}
+
+/// With the learned interception, an interception the external behaviour chose runs
+/// h1's heading instead of the analytic plan: h1 picks it when the chase starts (the
+/// ball coming at me from more than 2.5 m, as in L1's training: h1 knows nothing of
+/// other balls, which keep the analytic plan), and the player turns to it once and
+/// runs.
+fn learned_intercept(w: &WorldState, run: &mut LearnedRun, d: &mut external::Decision) {
+    if d.label != "intercept" {
+        run.heading = None;
+        return;
+    }
+    let now = w.tick();
+    let stale = run
+        .heading
+        .is_none_or(|(_, at)| now.saturating_sub(at) > LEARNED_RECOMMIT_TICKS);
+    if stale {
+        run.heading = f1(w)
+            .filter(|f| f.ball_dist > 2.5 && f.ball_dist_prev - f.ball_dist > 0.3)
+            .map(|f| {
+                let turn = run.skill.turn_ang(&f);
+                (crate::skills::learned::heading_for(w, turn), now)
+            });
+    }
+    let Some((heading, _)) = run.heading else {
+        return;
+    };
+    let Outcome::Act { body, .. } = RunHeading::new(heading).execute(w) else {
+        return;
+    };
+    let mut cmds = crate::world::Commands::new();
+    let _ = cmds.set_body(body);
+    if let Err(e) = NeckControl::new().decide(w, &cmds).apply(&mut cmds) {
+        tracing::debug!(error = %e, "neck/view command refused");
+    }
+    d.commands = cmds;
+    d.label = "intercept-learned";
 }
 
 fn point(v: Vec2) -> Point {

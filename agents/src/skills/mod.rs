@@ -12,6 +12,7 @@
 //! Module map:
 //! - [`body`]: turn to a point or angle, go to a point with stamina management.
 //! - [`intercept`]: the analytic ball interception.
+//! - [`learned`]: the learned ball interception (L1's h1): choose a heading, run it.
 //! - [`kick`]: kick to a point at a wanted speed (multi-kick), stop the ball.
 //! - [`ball`]: dribble, clear, hold, kick-off (and the re-exported pass and shoot).
 //! - [`pass`]: pass to a teammate (leading it) or a point.
@@ -25,6 +26,7 @@ pub mod body;
 pub mod goalie;
 pub mod intercept;
 pub mod kick;
+pub mod learned;
 pub mod neck;
 pub mod pass;
 pub mod shoot;

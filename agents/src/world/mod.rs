@@ -170,7 +170,13 @@ pub struct WorldState {
     last_ball_obs: Option<(u64, Vec2)>,
     /// v19's focus point relative to the head (`sense_body`'s `focus_point`).
     focus_rel: Option<Vec2>,
+    /// The believed ball distance at each of the last few decisions: (tick, metres).
+    /// The learned interception's F1 reads the distance 250 ms back from it.
+    ball_dists: std::collections::VecDeque<(u64, f64)>,
 }
+
+/// Decisions of ball distance kept (F1 looks 3 back).
+const BALL_DIST_LOG: usize = 8;
 
 impl WorldState {
     pub fn new(config: WorldConfig) -> WorldState {
@@ -234,6 +240,7 @@ impl WorldState {
             see_ticks: [None; 2],
             last_ball_obs: None,
             focus_rel: None,
+            ball_dists: std::collections::VecDeque::with_capacity(BALL_DIST_LOG),
         };
         w.refresh_view();
         w
@@ -299,6 +306,32 @@ impl WorldState {
     /// Where the ball was last believed to be before it was found missing.
     pub fn ball_lost_at(&self) -> Option<Vec2> {
         self.ball_lost_at
+    }
+    /// The ball's distance as believed at the decision `ticks` ago (0: this one), if
+    /// there was a decision then and the ball was known.
+    pub fn ball_dist_ago(&self, ticks: u64) -> Option<f64> {
+        let t = self.tick.checked_sub(ticks)?;
+        self.ball_dists
+            .iter()
+            .rev()
+            .find(|(k, _)| *k == t)
+            .map(|(_, d)| *d)
+    }
+    /// Records this decision's ball distance (called by `update_before_decision`).
+    fn log_ball_dist(&mut self) {
+        let Some(d) = self.ball.as_ref().map(|b| b.dist) else {
+            return;
+        };
+        if let Some(last) = self.ball_dists.back_mut()
+            && last.0 == self.tick
+        {
+            last.1 = d;
+            return;
+        }
+        if self.ball_dists.len() == BALL_DIST_LOG {
+            self.ball_dists.pop_front();
+        }
+        self.ball_dists.push_back((self.tick, d));
     }
     pub fn game(&self) -> &GameState {
         &self.game

@@ -944,6 +944,7 @@ impl WorldState {
     pub fn update_before_decision(&mut self) {
         self.think_since_body = true;
         self.refresh_derived();
+        self.log_ball_dist();
     }
 
     /// Kickable/catchable flags, interceptions and the offside line from the beliefs.

@@ -1,0 +1,127 @@
+//! The learned ball interception: L1's h1 (Stone and Veloso, *Layered Learning*,
+//! section on L1) as a skill beside the analytic [`super::intercept`].
+//!
+//! h1 maps F1 = {BallDist_t, BallAng_t, BallDist_t-1} to TurnAng, the angle relative to
+//! the ball's direction to turn to before running at full speed. F1 is read from my own
+//! world state ([`f1`]): the believed ball distance now and at the decisions 2 and 3
+//! cycles ago (250 ms back, [`learn::l1::dist_250ms_ago`]), and the ball's direction
+//! relative to my body.
+//!
+//! As in the paper's training and test, the heading is chosen once, when the
+//! interception starts ([`LearnedIntercept::heading`]), and then run
+//! ([`RunHeading`]): one turn, then dashes. h1 was trained on a defender standing
+//! and facing the shot, so asking it again while running would feed it features it
+//! never saw; the caller keeps the heading (the player's [`crate::agent::Agent`] does,
+//! and the training scenario's defender).
+
+use std::sync::Arc;
+
+use learn::l1::{Features, Interception, dist_250ms_ago};
+use learn::layer::{FeatureExtractor, Hypothesis};
+
+use crate::world::geom::{dir_deg, norm_deg};
+use crate::world::{BodyCommand, WorldState, motion};
+
+use super::body::{StaminaPolicy, dash_power_for_stamina};
+use super::{Outcome, Skill};
+
+/// F1 from my world state; `None` until the ball has been known at this decision and
+/// the ones 2 and 3 cycles ago.
+pub fn f1(w: &WorldState) -> Option<Features> {
+    let b = w.ball()?;
+    let two = w.ball_dist_ago(2)?;
+    let three = w.ball_dist_ago(3)?;
+    let me = w.me();
+    Some(Features {
+        ball_dist: b.dist,
+        ball_ang: norm_deg(dir_deg(b.pos.value - me.pos) - me.body),
+        ball_dist_prev: dist_250ms_ago(two, three),
+    })
+}
+
+/// F1 as the layer's feature extractor over the world state.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct F1;
+
+impl FeatureExtractor<WorldState> for F1 {
+    fn features(&self, w: &WorldState) -> Option<Vec<f64>> {
+        f1(w).map(|f| f.to_array().to_vec())
+    }
+}
+
+/// h1, shared by the skill's users.
+pub type H1 = Arc<Hypothesis<Interception>>;
+
+/// The learned interception's choice of heading.
+#[derive(Debug, Clone)]
+pub struct LearnedIntercept {
+    pub h1: H1,
+}
+
+impl LearnedIntercept {
+    pub fn new(h1: H1) -> LearnedIntercept {
+        LearnedIntercept { h1 }
+    }
+
+    /// h1's TurnAng for these features.
+    pub fn turn_ang(&self, f: &Features) -> f64 {
+        self.h1.output(&f.to_array())
+    }
+
+    /// The global heading to run on: the ball's direction plus h1's TurnAng; `None`
+    /// without F1.
+    pub fn heading(&self, w: &WorldState) -> Option<f64> {
+        let f = f1(w)?;
+        Some(heading_for(w, self.turn_ang(&f)))
+    }
+}
+
+/// The global heading at `turn_ang` from the ball's direction.
+pub fn heading_for(w: &WorldState, turn_ang: f64) -> f64 {
+    let me = w.me();
+    let ball_dir = w
+        .ball()
+        .map(|b| dir_deg(b.pos.value - me.pos))
+        .unwrap_or(me.body);
+    norm_deg(ball_dir + turn_ang)
+}
+
+/// Run on a fixed heading: turn to it (with inertia: rcssserver's
+/// `moment / (1 + inertia_moment * speed)`), then dash at full power; `Done` once the
+/// ball is kickable. The paper's L1 action after TurnAng is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunHeading {
+    /// Global degrees.
+    pub heading: f64,
+    /// Turn only when the body is further off than this (default 5 degrees: what one
+    /// dash loses to it is under 0.4%).
+    pub tolerance: f64,
+}
+
+impl RunHeading {
+    pub fn new(heading: f64) -> RunHeading {
+        RunHeading {
+            heading,
+            tolerance: 5.0,
+        }
+    }
+}
+
+impl Skill for RunHeading {
+    fn execute(&self, w: &WorldState) -> Outcome {
+        let me = w.me();
+        if me.kickable {
+            return Outcome::Done;
+        }
+        let params = w.params();
+        let sp = &params.server;
+        let off = norm_deg(self.heading - me.body);
+        if off.abs() > self.tolerance {
+            let moment = motion::turn_moment_for(sp, &me.ptype, off, me.vel.norm());
+            return Outcome::act(BodyCommand::Turn { moment });
+        }
+        let power =
+            dash_power_for_stamina(me, params, sp.max_dash_power, StaminaPolicy::urgent(params));
+        Outcome::act(BodyCommand::Dash { power, dir: 0.0 })
+    }
+}
