@@ -52,6 +52,8 @@ enum Command {
     DiffServer(cmd::diff_server::Args),
     /// Replay a game log (.rcg[.gz]) in the browser: play/pause, seek, speed, next goal.
     Replay(cmd::replay::Args),
+    /// Layered learning: collect a layer's training data, train it, Table 3.
+    Learn(cmd::learn::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -88,5 +90,6 @@ fn main() -> Result<()> {
         Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),
         Command::DiffServer(args) => cmd::diff_server::run(args),
         Command::Replay(args) => cmd::replay::run(args),
+        Command::Learn(args) => cmd::learn::run(args),
     }
 }

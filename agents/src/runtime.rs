@@ -68,6 +68,8 @@ pub struct PlayerOptions {
     /// Print `CONNECTED team=T unum=N side=S` on stdout once connected (a supervisor
     /// starting players in order waits for it, as a base team's `start.sh` sleeps).
     pub announce: bool,
+    /// The ball interception to run (analytic by default, or L1's learned one).
+    pub interception: crate::agent::Interception,
 }
 
 /// Why the player stopped.
@@ -151,6 +153,7 @@ pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
     });
     world.handle_init(init.side, unum, init.play_mode);
     let mut agent = Agent::new(world, opts.agreement.clone(), unum, opts.goalie, opts.rigid);
+    agent.set_interception(opts.interception.clone());
 
     let mut comm = Comm {
         bus: None,

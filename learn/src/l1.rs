@@ -24,6 +24,11 @@ use crate::layer::Layer;
 use crate::rng::Rng;
 use crate::stats::Proportion;
 
+/// The shipped h1 (`learn/models/interception.json`; the README says the command that
+/// made it), compiled in so `player --interception learned` needs no file.
+pub const SHIPPED_MODEL: &str = include_str!("../models/interception.json");
+pub const SHIPPED_MODEL_PATH: &str = "learn/models/interception.json";
+
 /// The paper's Table 3: training examples and the save % (misses left out).
 pub const PAPER_TABLE3: [(u32, f64); 8] = [
     (100, 63.0),
@@ -127,7 +132,7 @@ impl Behaviour {
 /// The scenario's bounds (absolute frame, metres and degrees; the defended goal is the
 /// left one, at x = -52.5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct ScenarioParams {
     /// Shooter's distance from the goal centre.
     pub shooter_dist: (f64, f64),
@@ -149,19 +154,23 @@ pub struct ScenarioParams {
     pub settle_cycles: u32,
     /// A trial still undecided this many cycles after the kick is a miss.
     pub max_cycles: u32,
+    /// The defender decides after seeing the ball coming for this many cycles (F1's
+    /// BallAng then shows the shot's direction: it faced the ball at rest).
+    pub decide_after: u32,
 }
 
 impl Default for ScenarioParams {
     fn default() -> Self {
         ScenarioParams {
-            shooter_dist: (16.0, 24.0),
+            shooter_dist: (20.0, 28.0),
             shooter_angle: (-30.0, 30.0),
             aim_y: (-9.0, 9.0),
-            power: (60.0, 100.0),
+            power: (75.0, 100.0),
             defender_depth: (4.0, 8.0),
             random_turn: 90.0,
             settle_cycles: 4,
             max_cycles: 40,
+            decide_after: 2,
         }
     }
 }

@@ -4,6 +4,7 @@ pub mod bus;
 pub mod coach;
 pub mod decode;
 pub mod diff_server;
+pub mod learn;
 pub mod matchup;
 pub mod player;
 pub mod replay;

@@ -65,6 +65,40 @@ pub struct Args {
     pub server_timeout: u64,
     #[command(flatten)]
     pub bus: bus::BusArgs,
+    /// The ball interception: the analytic model, or L1's learned h1.
+    #[arg(long, value_enum, default_value = "analytic")]
+    pub interception: InterceptionArg,
+    /// h1's model file for `--interception learned` (default: the shipped
+    /// `learn/models/interception.json`, compiled in).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InterceptionArg {
+    Analytic,
+    Learned,
+}
+
+/// The interception a player runs, with h1 loaded and checked (a bad model file is an
+/// error naming the file and the field, before the player connects).
+pub fn interception(
+    kind: InterceptionArg,
+    model: Option<&std::path::Path>,
+) -> Result<agents::agent::Interception> {
+    use learn::layer::Hypothesis;
+    Ok(match kind {
+        InterceptionArg::Analytic => agents::agent::Interception::Analytic,
+        InterceptionArg::Learned => {
+            let h = match model {
+                Some(p) => Hypothesis::load(p)?,
+                None => {
+                    Hypothesis::from_json(learn::l1::SHIPPED_MODEL, learn::l1::SHIPPED_MODEL_PATH)?
+                }
+            };
+            agents::agent::Interception::Learned(std::sync::Arc::new(h))
+        }
+    })
 }
 
 pub fn load_agreement(path: Option<&PathBuf>) -> Result<Agreement> {
@@ -91,6 +125,7 @@ fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
 
 pub fn run(args: Args) -> Result<()> {
     let agreement = load_agreement(args.agreement.as_ref())?;
+    let interception = interception(args.interception, args.model.as_deref())?;
     let server = resolve(&args.host, args.port)?;
     let proto = agreement.protocol().clone();
     let comms = match args.comms {
@@ -124,6 +159,7 @@ pub fn run(args: Args) -> Result<()> {
         server_timeout: Duration::from_secs(args.server_timeout),
         announce: true,
         record: args.record.clone(),
+        interception,
     };
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)

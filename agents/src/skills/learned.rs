@@ -87,8 +87,14 @@ pub fn heading_for(w: &WorldState, turn_ang: f64) -> f64 {
 }
 
 /// Run on a fixed heading: turn to it (with inertia: rcssserver's
-/// `moment / (1 + inertia_moment * speed)`), then dash at full power; `Done` once the
-/// ball is kickable. The paper's L1 action after TurnAng is chosen.
+/// `moment / (1 + inertia_moment * speed)`), then dash along it; `Done` once the ball
+/// is kickable. The paper's L1 action after TurnAng is chosen.
+///
+/// The dash is at full power while the ball is far; near it, the power is the one that
+/// puts me closest, along the heading, to where the ball will be next cycle. The ball
+/// and I close at 3 m a cycle, more than the kickable area's width (2.17 m), so a
+/// full-power run through its path would let it pass between two cycles (rcssserver
+/// only sees the ball at cycle ends).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunHeading {
     /// Global degrees.
