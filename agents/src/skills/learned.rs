@@ -113,6 +113,43 @@ impl RunHeading {
     }
 }
 
+/// Within this distance of the ball's next position the run ends with
+/// [`final_dash`] (metres: about what one cycle of closing speed covers).
+const FINAL_APPROACH: f64 = 3.0;
+
+/// The last cycle or two of the run: the dash (any direction rcssserver 19 allows,
+/// every 15 degrees, and power) that leaves me nearest the ball's next position,
+/// keeping the body on h1's heading. A straight run only reaches balls that pass
+/// within the kickable area of its line; this takes the ones passing a little wide.
+fn final_dash(w: &WorldState, ball_next: crate::world::Vec2) -> BodyCommand {
+    let me = w.me();
+    let sp = &w.params().server;
+    let drift = me.pos + me.vel;
+    let mut best = (
+        BodyCommand::Dash {
+            power: 0.0,
+            dir: 0.0,
+        },
+        (ball_next - drift).norm(),
+    );
+    for k in 0..24 {
+        let dir = -180.0 + 15.0 * f64::from(k);
+        for share in [0.25, 0.5, 0.75, 1.0] {
+            let power = share * sp.max_dash_power;
+            let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
+            let mut acc = e.accel;
+            if acc.norm() > sp.player_accel_max {
+                acc *= sp.player_accel_max / acc.norm();
+            }
+            let d = (ball_next - (drift + acc)).norm();
+            if d < best.1 {
+                best = (BodyCommand::Dash { power, dir }, d);
+            }
+        }
+    }
+    best.0
+}
+
 impl Skill for RunHeading {
     fn execute(&self, w: &WorldState) -> Outcome {
         let me = w.me();
@@ -126,8 +163,28 @@ impl Skill for RunHeading {
             let moment = motion::turn_moment_for(sp, &me.ptype, off, me.vel.norm());
             return Outcome::act(BodyCommand::Turn { moment });
         }
-        let power =
-            dash_power_for_stamina(me, params, sp.max_dash_power, StaminaPolicy::urgent(params));
+        let Some((ball_next, _)) = w.ball_future(1) else {
+            let power = dash_power_for_stamina(
+                me,
+                params,
+                sp.max_dash_power,
+                StaminaPolicy::urgent(params),
+            );
+            return Outcome::act(BodyCommand::Dash { power, dir: 0.0 });
+        };
+        let drift = me.pos + me.vel;
+        if (ball_next - drift).norm() <= FINAL_APPROACH {
+            return Outcome::act(final_dash(w, ball_next));
+        }
+        let u = crate::world::geom::polar(1.0, me.body);
+        let along = (ball_next - drift).dot(&u);
+        let per_power = me.effort * me.ptype.dash_power_rate;
+        let wanted = if per_power > 0.0 {
+            (along / per_power).clamp(0.0, sp.max_dash_power)
+        } else {
+            sp.max_dash_power
+        };
+        let power = dash_power_for_stamina(me, params, wanted, StaminaPolicy::urgent(params));
         Outcome::act(BodyCommand::Dash { power, dir: 0.0 })
     }
 }

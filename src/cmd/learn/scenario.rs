@@ -69,6 +69,14 @@ pub enum Target {
     },
 }
 
+/// What the trainer last saw: the ball (position, velocity) and the defender.
+#[derive(Debug, Clone, Copy)]
+struct GlobalView {
+    ball: (f64, f64),
+    ball_vel: (f64, f64),
+    defender: (f64, f64),
+}
+
 /// The three clients, and the embedded server when there is one.
 pub struct Scenario {
     trainer: Connection,
@@ -80,8 +88,8 @@ pub struct Scenario {
     params: ScenarioParams,
     /// The play mode the trainer last heard of.
     mode: Mode,
-    /// The last global view: ball (pos, vel) and the defender.
-    view: Option<((f64, f64), (f64, f64), (f64, f64))>,
+    /// The last global view.
+    view: Option<GlobalView>,
     embedded: Option<server::net::Server>,
     pub server_label: String,
     pub cycles: u64,
@@ -303,10 +311,8 @@ impl Scenario {
                         shooter_scored: false,
                     }
                 }
-                RefereeMsg::PlayMode(_) => {
-                    if !matches!(mode, Mode::Goal { .. }) {
-                        *mode = Mode::Stopped
-                    }
+                RefereeMsg::PlayMode(_) if !matches!(*mode, Mode::Goal { .. }) => {
+                    *mode = Mode::Stopped
                 }
                 _ => {}
             },
@@ -323,8 +329,12 @@ impl Scenario {
                         _ => {}
                     }
                 }
-                if let (Some((bp, bv)), Some(d)) = (ball, def) {
-                    *view = Some((bp, bv, d));
+                if let (Some((ball, ball_vel)), Some(defender)) = (ball, def) {
+                    *view = Some(GlobalView {
+                        ball,
+                        ball_vel,
+                        defender,
+                    });
                 }
             }
             _ => {}
@@ -416,7 +426,12 @@ impl Scenario {
                     }
                 }
                 Phase::Flight(mut judge, mut d) => {
-                    let Some((ball, ball_vel, defender)) = self.view else {
+                    let Some(GlobalView {
+                        ball,
+                        ball_vel,
+                        defender,
+                    }) = self.view
+                    else {
                         bail!("the trainer has no global view (is its eye on?)");
                     };
                     let obs = Observation {
