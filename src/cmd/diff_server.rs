@@ -998,7 +998,9 @@ mod tests {
         assert_eq!(d.outside.len(), 2);
         compare_message("x", "(b 1)", "(b 1 2)", &mut d);
         assert_eq!(d.outside.len(), 3);
-        assert_eq!(d.samples, 9);
+        // Numbers count as samples, and so do unequal texts and shapes; a message's
+        // values after its first difference are not counted.
+        assert_eq!(d.samples, 7);
     }
 
     #[test]
