@@ -93,7 +93,9 @@ fn constructed_shots_are_labelled_save_goal_and_miss() {
     let t = collect(&dir, 2, 1, &["--scenario", wide]);
     assert!(t.iter().all(|t| t.outcome == Outcome::Miss), "{t:?}");
     assert!(t.iter().all(|t| t.reason == "out"));
-    let _ = std::fs::remove_dir_all(std::env::temp_dir().join("x"));
+    for tag in ["save", "goal", "miss"] {
+        let _ = std::fs::remove_dir_all(temp(tag));
+    }
 }
 
 #[test]

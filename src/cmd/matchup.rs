@@ -75,6 +75,12 @@ pub struct Args {
     /// Play without the two coaches.
     #[arg(long, conflicts_with_all = ["left_second_half", "right_second_half"])]
     pub no_coach: bool,
+    /// The left team's ball interception: analytic, or L1's learned h1 (the shipped model).
+    #[arg(long, value_enum, default_value = "analytic")]
+    pub left_interception: super::player::InterceptionArg,
+    /// As --left-interception, for the right team.
+    #[arg(long, value_enum, default_value = "analytic")]
+    pub right_interception: super::player::InterceptionArg,
 }
 
 /// The in-play shaping flags passed to every player (see `lockerroom player --help`).
@@ -296,7 +302,11 @@ async fn play_one(
 
     // One key per team, shared by its players and its coach.
     let (lkey, rkey) = (supervise::random_key()?, supervise::random_key()?);
-    let spec = |s: &Side, key: &str| -> Result<TeamSpec> {
+    let spec = |s: &Side, key: &str, interception| -> Result<TeamSpec> {
+        let mut extra = bus_args.clone();
+        if interception == super::player::InterceptionArg::Learned {
+            extra.extend(["--interception".into(), "learned".into()]);
+        }
         Ok(TeamSpec {
             team: s.name.clone(),
             host: "127.0.0.1".into(),
@@ -304,13 +314,16 @@ async fn play_one(
             agreement: s.agreement.clone(),
             rigid: s.rigid,
             idle: s.idle,
-            extra: bus_args.clone(),
+            extra,
             env: vec![("LOCKERROOM_TEAM_KEY".into(), key.to_owned())],
             players: 11,
             record_dir: args.record.clone(),
         })
     };
-    let (lspec, rspec) = (spec(left, &lkey)?, spec(right, &rkey)?);
+    let (lspec, rspec) = (
+        spec(left, &lkey, args.left_interception)?,
+        spec(right, &rkey, args.right_interception)?,
+    );
     // The coaches: before the players, so each is on the bus (with the second-half
     // agreement pushed) when its team arrives; the server takes a coach once its team
     // has a player.
