@@ -696,3 +696,41 @@ fn a_directional_dash_takes_its_rate_from_the_rounded_direction() {
         "vel {v:?}, rcssserver's {want:?}"
     );
 }
+
+/// Issue 12, item 3: a free ball rolling along x at y = 7.1 past the right post
+/// (post circle at (52.44, 7.07), radius 0.06 + ball 0.085), default geometry, noise
+/// off. rcssserver's `intersect` needs the hit point inside the segment's bounding
+/// box, which with vy exactly 0 is a line, so whether the ball bounces is a rounding
+/// matter: recorded on rcssserver 19 (trainer `move`, see_global), from x = 51.5 it
+/// rolls past, from 50 and 48.3 it bounces. Ours must make the same calls.
+#[test]
+fn a_ball_rolling_along_x_at_y_7_1_meets_the_post_as_on_rcssserver() {
+    let mut g = game(params(|_| {}), &[false], &[]);
+    g.start();
+    let a = g.left[0];
+    g.place(a, 0.0, -20.0, 0.0);
+    // (start x, cycle, rcssserver's ball x, y, vx, vy at that cycle's see_global)
+    let recorded = [
+        (51.5, 1, [53.06, 7.1, 0.0, 0.0]),
+        (50.0, 2, [51.6322, 7.39483, -1.26041, 0.558038]),
+        (50.0, 3, [50.3718, 7.95287, -1.18478, 0.524555]),
+        (48.3, 3, [51.9263, 7.26464, -1.18478, 0.524555]),
+    ];
+    for x0 in [51.5, 50.0, 48.3] {
+        g.trainer(TrainerCommand::ChangeMode(PlayMode::PlayOn));
+        g.ball(x0, 7.1, (1.56, 0.0));
+        for cycle in 1..=3 {
+            g.step();
+            let b = &g.world.ball().obj;
+            let got = [b.pos.x, b.pos.y, b.vel.x, b.vel.y];
+            for (_, _, want) in recorded.iter().filter(|r| r.0 == x0 && r.1 == cycle) {
+                for k in 0..4 {
+                    assert!(
+                        (got[k] - want[k]).abs() < 1e-4,
+                        "from x = {x0}, cycle {cycle}: ours {got:?}, rcssserver {want:?}"
+                    );
+                }
+            }
+        }
+    }
+}

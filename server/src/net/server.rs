@@ -393,6 +393,12 @@ async fn drive<E: Engine>(
                             _ = &mut stop => break 'run,
                         }
                     }
+                    // rcssserver reads every client's socket dry before it checks
+                    // the dones (`doRecvFromClients`), so what came in with the last
+                    // `(done)` (a catch, a trainer command) still counts this cycle.
+                    while let Ok(m) = rx.try_recv() {
+                        shell.handle(&mut session, m);
+                    }
                 }
                 Advance::Idle => {
                     shell.flush(&mut session);
