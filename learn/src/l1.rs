@@ -175,6 +175,48 @@ impl Default for ScenarioParams {
     }
 }
 
+impl ScenarioParams {
+    /// Checks the bounds before a run: every range finite and in order, the kick power
+    /// within rcssserver's `[0, 100]`, the shooter beyond the defender, the counts
+    /// sensible. The error names the field.
+    pub fn check(&self) -> Result<(), String> {
+        let range = |name: &str, (lo, hi): (f64, f64), min: f64, max: f64| {
+            if !(lo.is_finite() && hi.is_finite()) || lo > hi || lo < min || hi > max {
+                Err(format!(
+                    "{name}: [{lo}, {hi}] (must be an ordered range within [{min}, {max}])"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        range("shooter_dist", self.shooter_dist, 1.0, 60.0)?;
+        range("shooter_angle", self.shooter_angle, -80.0, 80.0)?;
+        range("aim_y", self.aim_y, -34.0, 34.0)?;
+        range("power", self.power, 0.0, 100.0)?;
+        range("defender_depth", self.defender_depth, 0.0, 50.0)?;
+        range("random_turn", (0.0, self.random_turn), 0.0, 180.0)?;
+        if self.shooter_dist.0 < self.defender_depth.1 + 2.0 {
+            return Err(format!(
+                "shooter_dist: from {} m, not 2 m beyond the defender (defender_depth up to {} m)",
+                self.shooter_dist.0, self.defender_depth.1
+            ));
+        }
+        if self.settle_cycles < 2 {
+            return Err(format!(
+                "settle_cycles: {} (at least 2)",
+                self.settle_cycles
+            ));
+        }
+        if !(5..=1000).contains(&self.max_cycles) {
+            return Err(format!("max_cycles: {} (5 to 1000)", self.max_cycles));
+        }
+        if !(1..=20).contains(&self.decide_after) {
+            return Err(format!("decide_after: {} (1 to 20)", self.decide_after));
+        }
+        Ok(())
+    }
+}
+
 /// The goal line and the goal's half width (rcssserver `goal_width` 14.02).
 pub const GOAL_X: f64 = -52.5;
 pub const GOAL_HALF_WIDTH: f64 = 7.01;
@@ -631,6 +673,50 @@ mod tests {
         assert_eq!(
             j.observe(&obs((-28.0, 0.0), (1.0, 0.0), d, Mode::PlayOn)),
             Some((Outcome::Miss, Reason::Timeout))
+        );
+    }
+
+    #[test]
+    fn scenario_bounds_are_checked_by_field() {
+        assert_eq!(ScenarioParams::default().check(), Ok(()));
+        let bad = |p: ScenarioParams, field: &str| {
+            let e = p.check().unwrap_err();
+            assert!(e.starts_with(field), "{e}");
+        };
+        bad(
+            ScenarioParams {
+                power: (50.0, 120.0),
+                ..Default::default()
+            },
+            "power",
+        );
+        bad(
+            ScenarioParams {
+                aim_y: (3.0, -3.0),
+                ..Default::default()
+            },
+            "aim_y",
+        );
+        bad(
+            ScenarioParams {
+                shooter_dist: (f64::NAN, 20.0),
+                ..Default::default()
+            },
+            "shooter_dist",
+        );
+        bad(
+            ScenarioParams {
+                shooter_dist: (6.0, 20.0),
+                ..Default::default()
+            },
+            "shooter_dist",
+        );
+        bad(
+            ScenarioParams {
+                decide_after: 0,
+                ..Default::default()
+            },
+            "decide_after",
         );
     }
 

@@ -78,7 +78,12 @@ impl ServerArgs {
     fn scenario(&self) -> Result<ScenarioParams> {
         match &self.scenario {
             None => Ok(ScenarioParams::default()),
-            Some(j) => serde_json::from_str(j).map_err(|e| anyhow!("--scenario: {e}")),
+            Some(j) => {
+                let p: ScenarioParams =
+                    serde_json::from_str(j).map_err(|e| anyhow!("--scenario: {e}"))?;
+                p.check().map_err(|e| anyhow!("--scenario: {e}"))?;
+                Ok(p)
+            }
         }
     }
 }
