@@ -17,7 +17,7 @@ pub mod scenario;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -467,14 +467,24 @@ async fn table3(
         d.write(dir, STEM)?;
     }
 
+    // The collection's server is done with: the test gets a fresh one (below), so the
+    // test shots meet a server in the same state whatever the training took.
+    let mut cycles = sc.cycles;
+    sc.finish().await;
+
     // M1: one net per example count.
+    let train_started = Instant::now();
+    let trained = examples
+        .iter()
+        .map(|&k| {
+            let picked = first_examples(&trials, k);
+            fit::<Interception>(&picked, d.hash(), method, seed, learn::VERSION)
+                .map(|(h, report)| (k, h, report))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let train_time = train_started.elapsed();
     let mut nets = Vec::new();
-    let mut train_time = Duration::ZERO;
-    for &k in examples {
-        let t0 = Instant::now();
-        let picked = first_examples(&trials, k);
-        let (h, report) = fit::<Interception>(&picked, d.hash(), method, seed, learn::VERSION)?;
-        train_time += t0.elapsed();
+    for (k, h, report) in trained {
         tracing::info!(examples = k, rmse = report.rmse, "trained");
         if let Some(dir) = keep {
             h.model()
@@ -483,7 +493,10 @@ async fn table3(
         nets.push((k, Arc::new(h)));
     }
 
-    // The test: the same fresh shots for every net and for the analytic interception.
+    // The test: the same fresh shots for every net and for the analytic interception,
+    // on a server of its own (the embedded one seeded from the seed's test stream).
+    let mut sc =
+        Scenario::start(target(s, seed.wrapping_add(TEST_STREAM))?, params.clone()).await?;
     let tests = Shot::list(&params, seed, TEST_STREAM, test_shots);
     let pb = bar((test_shots * (nets.len() + 1)) as u64, "testing");
     let analytic = sc.run(&tests, &Policy::Analytic, 0, &pb).await?;
@@ -502,7 +515,7 @@ async fn table3(
         });
     }
     pb.finish_and_clear();
-    let cycles = sc.cycles;
+    cycles += sc.cycles;
     sc.finish().await;
     let elapsed = started.elapsed();
 

@@ -4,7 +4,8 @@
 //! Every cycle the three read their percepts up to `(think)`, act, and answer
 //! `(done)`, so a run is a deterministic function of the seed on the embedded server.
 //! Per trial the trainer moves the ball, the shooter (`Shooter` 1, facing the aim
-//! point, the ball at its feet) and the defender (`Defender` 1, facing the ball),
+//! point, the ball at its feet) and the defender (`Defender` 1, facing the ball; on an
+//! rcssserver that had them before, the next free numbers),
 //! `recover`s everyone and sets `play_on`; after `settle_cycles` the shooter kicks;
 //! then [`learn::l1::Judge`] labels the trial from the trainer's `see_global` and the
 //! referee (a goal, the ball out, the defender's kickable area), and the next trial
@@ -91,6 +92,10 @@ pub struct Scenario {
     /// The last global view.
     view: Option<GlobalView>,
     embedded: Option<server::net::Server>,
+    /// The uniform numbers the server gave (1 on a fresh server; a reconnection to
+    /// an rcssserver gets the next free one).
+    defender_unum: u8,
+    shooter_unum: u8,
     pub server_label: String,
     pub cycles: u64,
 }
@@ -203,9 +208,10 @@ impl Scenario {
                 init.side.as_str()
             );
         }
-        let (shooter, _) = Connection::player(player, SHOOTER, VERSION, false, opts.clone())
-            .await
-            .context("connecting the shooter")?;
+        let (shooter, shooter_init) =
+            Connection::player(player, SHOOTER, VERSION, false, opts.clone())
+                .await
+                .context("connecting the shooter")?;
         let mut trainer = Connection::trainer(trainer_addr, VERSION, opts)
             .await
             .with_context(|| format!("connecting the trainer to {trainer_addr}"))?;
@@ -227,6 +233,8 @@ impl Scenario {
             mode: Mode::Stopped,
             view: None,
             embedded,
+            defender_unum: init.unum.unwrap_or(1),
+            shooter_unum: shooter_init.unum.unwrap_or(1),
             server_label: label,
             cycles: 0,
         };
@@ -293,6 +301,7 @@ impl Scenario {
         until_think(&mut self.shooter, "shooter", |_| {}).await?;
         let mode = &mut self.mode;
         let view = &mut self.view;
+        let defender_unum = self.defender_unum;
         until_think(&mut self.trainer, "trainer", |m| match m {
             ServerMessage::HearRefereeTrainer { msg, .. } => match msg {
                 RefereeMsg::Goal { side, .. } => {
@@ -323,7 +332,9 @@ impl Scenario {
                 for o in &g.objects {
                     match o {
                         GlobalObject::Ball { pos, vel } => ball = Some((*pos, *vel)),
-                        GlobalObject::Player(p) if p.team.as_str() == DEFENDER && p.unum == 1 => {
+                        GlobalObject::Player(p)
+                            if p.team.as_str() == DEFENDER && p.unum == defender_unum =>
+                        {
                             def = Some(p.pos)
                         }
                         _ => {}
@@ -361,14 +372,22 @@ impl Scenario {
                 vel: Some((0.0, 0.0)),
             })
         };
-        let player = |team: &str| MoveObject::Player {
+        let player = |team: &str, unum: u8| MoveObject::Player {
             team: team.into(),
-            unum: 1,
+            unum,
         };
         for c in [
             mv(MoveObject::Ball, shot.ball, 0.0),
-            mv(player(SHOOTER), shot.shooter, shot.shooter_body),
-            mv(player(DEFENDER), shot.defender, shot.defender_body),
+            mv(
+                player(SHOOTER, self.shooter_unum),
+                shot.shooter,
+                shot.shooter_body,
+            ),
+            mv(
+                player(DEFENDER, self.defender_unum),
+                shot.defender,
+                shot.defender_body,
+            ),
             TrainerCommand::Recover,
             TrainerCommand::ChangeMode(PlayMode::PlayOn),
         ] {
