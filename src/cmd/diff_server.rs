@@ -639,12 +639,13 @@ fn drive(sc: &Scenario, player_port: u16, trainer_port: u16) -> Result<Run> {
             } else {
                 &mut players[i - 1]
             };
+            let played = 1..=sc.cycles;
             loop {
                 let m = c.recv(&mut run)?;
                 if m == "(think)" {
                     break;
                 }
-                if c.time >= 1 && c.time <= sc.cycles {
+                if played.contains(&c.time) {
                     run.heard.push((i, c.time, m));
                 }
             }
@@ -652,7 +653,7 @@ fn drive(sc: &Scenario, player_port: u16, trainer_port: u16) -> Result<Run> {
             // may be waiting behind this one: answer the newest, or the client would
             // stay a round behind the server from now on.
             while let Some(m) = c.try_recv(&mut run)? {
-                if m != "(think)" && c.time >= 1 && c.time <= sc.cycles {
+                if m != "(think)" && played.contains(&c.time) {
                     run.heard.push((i, c.time, m));
                 }
             }
@@ -691,7 +692,7 @@ fn drive(sc: &Scenario, player_port: u16, trainer_port: u16) -> Result<Run> {
                     )?;
                     c.send(&mut run, "(change_mode play_on)")?;
                 }
-            } else if (1..=sc.cycles).contains(&c.time) {
+            } else if played.contains(&c.time) {
                 for cmd in &sc.commands[(c.time - 1) as usize][i - 1] {
                     c.send(&mut run, cmd)?;
                 }

@@ -755,7 +755,6 @@ impl<E: Engine> Session<E> {
                 self.said.push(Said {
                     side,
                     unum,
-                    goalie,
                     pos,
                     msg: msg.clone(),
                 });
@@ -1281,7 +1280,7 @@ impl<E: Engine> Session<E> {
                 // to wait for (every client left after time_over, say), so auto
                 // mode's game_over_wait ends it. The front end only polls its
                 // sockets between such thinks.
-                Some(false) => return Advance::Quantum,
+                Some(false) if self.engine.time() > 0 => return Advance::Quantum,
                 _ => {}
             }
         }

@@ -25,8 +25,6 @@ use super::geom::{Vec2, normalize_angle, rad2ideg_round};
 pub struct Said {
     pub side: Side,
     pub unum: u8,
-    /// The speaker is its team's goalie.
-    pub goalie: bool,
     pub pos: Vec2,
     pub msg: String,
 }
@@ -160,7 +158,6 @@ mod tests {
         Said {
             side,
             unum,
-            goalie: false,
             pos: Vec2::new(x, 0.0),
             msg: msg.into(),
         }

@@ -351,7 +351,7 @@ impl Player {
     /// see after a kick, failed or not), `f` while `foul_cycles > 0`.
     pub fn flags(&self) -> bridge::see::ActionFlags {
         bridge::see::ActionFlags {
-            tackle: self.tackle_cycles > 0,
+            tackle: self.is_tackling(),
             kick: self.kick_cycles >= 0,
             foul: self.foul_cycles > 0,
         }
