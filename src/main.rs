@@ -41,6 +41,8 @@ enum Command {
     Server(cmd::server::Args),
     /// Team bus tools: bench, tap.
     Bus(cmd::bus::Args),
+    /// A zenoh router for the team bus (as `zenohd`): players on several machines.
+    Router(cmd::router::Args),
     /// The coach: sync points, agreement publishing, formation switches; switch, status.
     Coach(cmd::coach::Args),
     /// Check and show locker-room agreements.
@@ -85,6 +87,7 @@ fn main() -> Result<()> {
         Command::Team(args) => cmd::team::run(args),
         Command::Server(args) => cmd::server::run(args),
         Command::Bus(args) => cmd::bus::run(args),
+        Command::Router(args) => cmd::router::run(args),
         Command::Coach(args) => cmd::coach::run(args),
         Command::Agreement(args) => cmd::agreement::run(args),
         Command::TraceCheck(args) => cmd::trace_check::run(args, cli.verbose > 0),

@@ -180,11 +180,7 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
             _ => Phase::Other,
         },
     };
-    // rcssserver's half_time is in seconds: cycles = half_time * 1000 / simulator_step.
-    let sp = &w.params().server;
-    let half_cycles =
-        u32::try_from(sp.half_time.max(0) as i64 * 1000 / i64::from(sp.simulator_step.max(1)))
-            .unwrap_or(3000);
+    let half_cycles = w.params().server.half_time_cycles();
     let regulation = half_cycles.saturating_mul(2).max(1);
     let teammates = w
         .teammates()

@@ -59,6 +59,8 @@ pub struct PlayerOptions {
     pub idle: bool,
     /// Reconnect as this uniform number (after a crash) instead of a fresh init.
     pub reconnect: Option<u8>,
+    /// On a fresh init, the uniform number the server must give (an error otherwise).
+    pub expect_unum: Option<u8>,
     pub comms: Comms,
     /// Give up when the server is silent this long.
     pub server_timeout: Duration,
@@ -99,6 +101,10 @@ pub enum PlayerError {
     Bus(#[from] bus::BusError),
     #[error("bad team name for the bus: {0}")]
     TeamName(String),
+    #[error(
+        "asked for uniform number {want}, the server gave {got} (start the players in order, the goalie first)"
+    )]
+    WrongUnum { want: u8, got: u8 },
     #[error("recording to {0}: {1}")]
     Record(std::path::PathBuf, std::io::Error),
 }
@@ -121,16 +127,58 @@ struct Comm {
     shaped_for: String,
 }
 
+/// How often a restarted player asks again while rcssserver refuses a reconnect in
+/// play_on (`(error cannot_reconnect_while_playon)`): about once a cycle.
+const RECONNECT_RETRY: Duration = Duration::from_millis(20);
+
+/// `(reconnect TEAM UNUM)`, asked again while the server refuses it during play_on, up
+/// to the server timeout: on rcssserver a restarted player comes back at the next
+/// stoppage (a kick-in, a goal kick, a free kick).
+async fn reconnect(
+    opts: &PlayerOptions,
+    unum: u8,
+    copts: ConnectOptions,
+) -> Result<(Connection, bridge::connection::PlayerInit), PlayerError> {
+    let deadline = tokio::time::Instant::now() + opts.server_timeout;
+    let mut refused = 0u32;
+    loop {
+        match Connection::reconnect_player(opts.server, &opts.team, unum, copts.clone()).await {
+            Err(ConnectionError::Refused(code))
+                if code == "cannot_reconnect_while_playon"
+                    && tokio::time::Instant::now() < deadline =>
+            {
+                refused += 1;
+                if refused == 1 {
+                    tracing::info!(
+                        unum,
+                        "the server takes no reconnect during play_on; asking again until it stops"
+                    );
+                }
+                tokio::time::sleep(RECONNECT_RETRY).await;
+            }
+            other => return Ok(other?),
+        }
+    }
+}
+
 /// Run one player until the match ends or the server goes away.
 pub async fn run(opts: PlayerOptions) -> Result<PlayerExit, PlayerError> {
     let copts = ConnectOptions::default();
     let (mut conn, init) = match opts.reconnect {
-        Some(unum) => Connection::reconnect_player(opts.server, &opts.team, unum, copts).await?,
+        Some(unum) => reconnect(&opts, unum, copts).await?,
         None => {
             Connection::player(opts.server, &opts.team, opts.version, opts.goalie, copts).await?
         }
     };
     let unum = init.unum.unwrap_or(1);
+    if let Some(want) = opts.expect_unum
+        && want != unum
+    {
+        // rcssserver numbers players in connection order; a supervisor that starts
+        // them in order relies on it, so a surprise is an error, not a silent swap.
+        let _ = conn.send_player(&[bridge::PlayerCommand::Bye]).await;
+        return Err(PlayerError::WrongUnum { want, got: unum });
+    }
     tracing::info!(team = %opts.team, unum, side = ?init.side, "connected");
     if opts.announce {
         use std::io::Write;

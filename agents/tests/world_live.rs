@@ -88,7 +88,13 @@ fn live_game_beliefs_match_the_truth() {
         ..ServerParams::default()
     };
     let engine = SimEngine::new(sp, PlayerParams::default(), 11).expect("engine");
-    let mut s = Session::new(engine, SessionConfig { seed: 5 });
+    let mut s = Session::new(
+        engine,
+        SessionConfig {
+            seed: 5,
+            ..Default::default()
+        },
+    );
     let homes = [v2(-50.0, 0.0), v2(-12.0, -8.0), v2(-2.0, 6.0)];
     let mut clients: Vec<Client> = Vec::new();
     for (t, team) in ["Alpha", "Beta"].into_iter().enumerate() {

@@ -187,7 +187,37 @@ pub struct PlayerType {
     pub traits: PlayerTypeTraits,
 }
 
+/// rcssserver's seconds-to-cycles rule (`ServerParam::halfTime()` and friends):
+/// `seconds * 1000 / simulator_step`, truncated. The one conversion every crate uses.
+pub fn secs_to_cycles(secs: i32, simulator_step_ms: i32) -> i32 {
+    let v = i64::from(secs) * 1000 / i64::from(simulator_step_ms.max(1));
+    v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32
+}
+
 impl ServerParams {
+    /// `half_time` in cycles (300 s at 100 ms a step: 3000); 0 for a negative one.
+    pub fn half_time_cycles(&self) -> u32 {
+        u32::try_from(secs_to_cycles(self.half_time, self.simulator_step)).unwrap_or(0)
+    }
+
+    /// Sets `half_time` (seconds, as rcssserver keeps it) from a length in cycles. The
+    /// seconds are whole, so only multiples of `1000 / simulator_step` cycles can be
+    /// asked for; anything else is refused rather than silently shortened.
+    pub fn set_half_time_cycles(&mut self, cycles: u32) -> Result<(), String> {
+        let step = i64::from(self.simulator_step.max(1));
+        let ms = i64::from(cycles) * step;
+        if ms % 1000 != 0 {
+            let unit = 1000 / step.clamp(1, 1000);
+            return Err(format!(
+                "{cycles} cycles is not a whole number of seconds (rcssserver's half_time \
+                 is in seconds; at simulator_step {step} ms use a multiple of {unit} cycles)"
+            ));
+        }
+        self.half_time = i32::try_from(ms / 1000)
+            .map_err(|_| format!("{cycles} cycles is too long for half_time"))?;
+        Ok(())
+    }
+
     /// Apply `key=value` settings in rcssserver's own syntax (`server::half_time=10`,
     /// `player::pt_max=1`; the `server::` prefix may be omitted).
     pub fn apply_assignment(

@@ -35,10 +35,8 @@ impl GameParams {
     /// From `server_param`. rcssserver's `ServerParam::halfTime()` converts the seconds of
     /// `half_time` to cycles with `simulator_step` (ms).
     pub fn from_server(p: &bridge::ServerParams) -> Self {
-        let step = i64::from(p.simulator_step.max(1));
-        let half = i64::from(p.half_time.max(0)) * 1000 / step;
         GameParams {
-            half_time_cycles: u32::try_from(half).unwrap_or(u32::MAX),
+            half_time_cycles: p.half_time_cycles(),
             normal_halves: u32::try_from(p.nr_normal_halfs.max(0)).unwrap_or(0),
             freeform: FreeformLimits::from_server(p),
         }

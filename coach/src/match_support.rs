@@ -96,8 +96,13 @@ impl MatchCoachSpec {
 /// One team's coach during a match.
 pub struct MatchCoach {
     spec: MatchCoachSpec,
-    child: Child,
+    /// The running coach; `None` while a restart is under way.
+    child: Option<Child>,
+    /// A restart under way (a task of its own: supervision never waits on it).
+    restart: Option<tokio::task::JoinHandle<Result<Child, CoachError>>>,
     restarts: u32,
+    /// How many times a coach of this team reported its server connection.
+    connections: Arc<std::sync::atomic::AtomicU32>,
     tally: Arc<Mutex<AdoptionTally>>,
     session: Option<bus::zenoh::Session>,
     watcher: Option<tokio::task::JoinHandle<()>>,
@@ -107,6 +112,7 @@ pub struct MatchCoach {
 async fn spawn(
     spec: &MatchCoachSpec,
     connected: Arc<tokio::sync::Notify>,
+    connections: Arc<std::sync::atomic::AtomicU32>,
 ) -> Result<Child, CoachError> {
     let exe = match &spec.exe {
         Some(e) => e.clone(),
@@ -147,6 +153,7 @@ async fn spawn(
     tokio::spawn(async move {
         while let Ok(Some(line)) = lines.next_line().await {
             if line.starts_with("COACH CONNECTED ") {
+                connections.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 connected.notify_waiters();
                 connected.notify_one();
             }
@@ -169,12 +176,15 @@ impl MatchCoach {
         let team = TeamName::new(spec.team.as_str())?;
         let key = TeamKey::from_bytes(spec.team_key.as_bytes())?;
         let connected = Arc::new(tokio::sync::Notify::new());
-        let child = spawn(&spec, connected.clone()).await?;
+        let connections = Arc::new(std::sync::atomic::AtomicU32::new(0));
+        let child = spawn(&spec, connected.clone(), connections.clone()).await?;
         let tally = Arc::new(Mutex::new(AdoptionTally::new(&spec.team)));
         let mut mc = MatchCoach {
             spec: spec.clone(),
-            child,
+            child: Some(child),
+            restart: None,
             restarts: 0,
+            connections,
             tally: tally.clone(),
             session: None,
             watcher: None,
@@ -234,9 +244,10 @@ impl MatchCoach {
             .is_ok()
     }
 
-    /// The child's process id (for tests that kill it).
+    /// The child's process id (for tests and faults that kill it); `None` while a
+    /// restart is under way.
     pub fn pid(&self) -> Option<u32> {
-        self.child.id()
+        self.child.as_ref().and_then(Child::id)
     }
 
     /// How many times the coach was restarted.
@@ -244,26 +255,45 @@ impl MatchCoach {
         self.restarts
     }
 
-    /// Checks the coach once: a coach that died before the match is over is started
-    /// again (it resumes from its state file). Returns whether a coach is running.
+    /// How many times a coach of this team reported `COACH CONNECTED` (the first one,
+    /// then each restarted one once it has its online-coach slot back).
+    pub fn connections(&self) -> u32 {
+        self.connections.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Checks the coach once, without waiting on it: a coach that died before the
+    /// match is over is started again in a task of its own (it resumes from its state
+    /// file), and taken on once that task is done. Returns whether a coach is running
+    /// or on its way.
     pub async fn supervise(&mut self, over: bool) -> bool {
-        match self.child.try_wait() {
-            Ok(None) => true,
-            Ok(Some(status)) if !over && self.restarts < 5 => {
-                tracing::warn!(team = self.spec.team, %status, "the coach died; starting a new one");
-                // The restarted coach must not push the second half again: the first
-                // coach's state file holds it (or it was already published).
-                match spawn(&self.spec, self.connected.clone()).await {
-                    Ok(c) => {
-                        self.child = c;
-                        self.restarts += 1;
-                        true
-                    }
-                    Err(e) => {
-                        tracing::error!(team = self.spec.team, "cannot restart the coach: {e}");
-                        false
-                    }
+        if let Some(task) = &self.restart {
+            if !task.is_finished() {
+                return true;
+            }
+            let Some(task) = self.restart.take() else {
+                return false;
+            };
+            match task.await {
+                Ok(Ok(c)) => {
+                    self.child = Some(c);
+                    return true;
                 }
+                Ok(Err(e)) => {
+                    tracing::error!(team = self.spec.team, "cannot restart the coach: {e}")
+                }
+                Err(e) => tracing::error!(team = self.spec.team, "the coach's restart: {e}"),
+            }
+            return self.start_restart(over);
+        }
+        let Some(child) = self.child.as_mut() else {
+            return self.start_restart(over);
+        };
+        match child.try_wait() {
+            Ok(None) => true,
+            Ok(Some(status)) if !over && !status.success() => {
+                tracing::warn!(team = self.spec.team, %status, "the coach died; starting a new one");
+                self.child = None;
+                self.start_restart(over)
             }
             Ok(Some(_)) => false,
             Err(e) => {
@@ -271,6 +301,21 @@ impl MatchCoach {
                 false
             }
         }
+    }
+
+    fn start_restart(&mut self, over: bool) -> bool {
+        if over || self.restarts >= 5 {
+            return false;
+        }
+        self.restarts += 1;
+        // The restarted coach must not push the second half again: the first coach's
+        // state file holds it (or it was already published).
+        let spec = self.spec.clone();
+        let (connected, connections) = (self.connected.clone(), self.connections.clone());
+        self.restart = Some(tokio::spawn(async move {
+            spawn(&spec, connected, connections).await
+        }));
+        true
     }
 
     /// The `ADOPTED` lines so far.
@@ -284,11 +329,14 @@ impl MatchCoach {
     /// Ends the coach (it leaves by itself at time_over; killed after `grace`) and returns
     /// the `ADOPTED` lines.
     pub async fn finish(mut self, grace: Duration) -> Vec<String> {
-        if tokio::time::timeout(grace, self.child.wait())
-            .await
-            .is_err()
+        if let Some(task) = self.restart.take() {
+            // A coach still starting: it has nothing left to do.
+            task.abort();
+        }
+        if let Some(child) = self.child.as_mut()
+            && tokio::time::timeout(grace, child.wait()).await.is_err()
         {
-            let _ = self.child.kill().await;
+            let _ = child.kill().await;
         }
         // The last reports of the game (sent at time_over) may still be on their way.
         tokio::time::sleep(Duration::from_millis(100)).await;

@@ -280,7 +280,10 @@ fn the_flood_budget_renews_every_cycle_in_real_time_mode() {
     };
     let mut s = Session::new(
         SimEngine::new(sp, PlayerParams::default(), 2).unwrap(),
-        SessionConfig { seed: 2 },
+        SessionConfig {
+            seed: 2,
+            ..Default::default()
+        },
     );
     let p = connect_player(&mut s, 5000);
     for _ in 0..200 {

@@ -77,6 +77,9 @@ struct TapArgs {
     /// Stop after this many seconds.
     #[arg(long)]
     seconds: Option<f64>,
+    /// The team's router (`tcp/HOST:PORT`): tap as its client (as the players are).
+    #[arg(long, value_name = "ENDPOINT")]
+    router: Option<String>,
     #[command(flatten)]
     bus: BusArgs,
 }
@@ -405,7 +408,11 @@ async fn tap(a: TapArgs) -> Result<()> {
             None
         }
     };
-    let session = bus::zenoh::open(a.bus.bus_config().to_zenoh()?)
+    let config = match &a.router {
+        Some(ep) => bus::BusConfig::client(ep.clone()),
+        None => a.bus.bus_config(),
+    };
+    let session = bus::zenoh::open(config.to_zenoh()?)
         .await
         .map_err(|e| anyhow::anyhow!("zenoh: {e}"))?;
     let mut verifier = key.map(|k| Verifier::new(team.clone(), k, u32::MAX));

@@ -16,9 +16,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use server::net::{MatchResult, ServerConfig};
+use server::net::{Control, MatchResult, ServerConfig};
 
-use super::supervise::{self, PlayerProc, TeamSpec};
+use super::fault::{self, Fault, FaultKind, Outcome, TeamSide};
+use super::player::CommsMode;
+use super::supervise::{self, Change, Team, TeamSpec};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -36,7 +38,8 @@ pub struct Args {
     /// Seed of the first game (game k uses seed + k - 1).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Length of a half, in cycles (rcssserver's half_time is in seconds of 10 cycles).
+    /// Length of a half, in cycles: a whole number of seconds (rcssserver's half_time
+    /// is in seconds; 10 cycles each at the default simulator_step).
     #[arg(long, default_value_t = 3000)]
     pub half_time: u32,
     /// Real-time mode (100 ms cycles) instead of synch mode.
@@ -49,8 +52,13 @@ pub struct Args {
     #[arg(long, default_value = "logs")]
     pub logs: PathBuf,
     /// How team messages travel during play: bus (zenoh, shaped), server (say/hear) or none.
-    #[arg(long, default_value = "bus")]
-    pub comms: String,
+    #[arg(long, value_enum, default_value = "bus")]
+    pub comms: CommsMode,
+    /// Faults to inject, on the server's time line: `kill:l7@1500`, `kill:coach-r@3000`,
+    /// `cut-bus:l@2000-2300`, `flood@1000-1200` (comma-separated, or repeated). One
+    /// `FAULT ...` line per fault follows the result line.
+    #[arg(long, value_parser = fault::parse_arg)]
+    pub fault: Vec<Vec<Fault>>,
     /// Extra rcssserver settings (`server::key=value`, `player::key=value`).
     #[arg(value_name = "server::KEY=VALUE")]
     pub settings: Vec<String>,
@@ -158,9 +166,6 @@ fn free_tcp_port() -> Result<u16> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !["bus", "server", "none"].contains(&args.comms.as_str()) {
-        bail!("--comms must be bus, server or none, not `{}`", args.comms);
-    }
     if args.games == 0 {
         bail!("--games must be at least 1");
     }
@@ -174,7 +179,7 @@ pub fn run(args: Args) -> Result<()> {
         (&right, &args.right_second_half),
     ] {
         if let Some(p) = second {
-            if args.comms != "bus" {
+            if args.comms != CommsMode::Bus {
                 bail!("a second-half agreement travels on the bus: use --comms bus");
             }
             if s.rigid || s.idle {
@@ -200,9 +205,12 @@ pub fn run(args: Args) -> Result<()> {
     let mut results = Vec::new();
     for g in 0..args.games {
         let seed = args.seed + u64::from(g);
-        let (r, adopted) = rt.block_on(play_one(&args, &left, &right, seed))?;
+        let (r, adopted, report) = rt.block_on(play_one(&args, &left, &right, seed))?;
         println!("{}", r.result_line());
         for line in adopted {
+            println!("{line}");
+        }
+        for line in report {
             println!("{line}");
         }
         results.push((seed, r));
@@ -221,11 +229,8 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     let sp = &mut config.server;
     sp.synch_mode = !args.realtime;
     sp.auto_mode = true;
-    // rcssserver's half_time is in seconds: cycles * simulator_step / 1000.
-    sp.half_time = i32::try_from(
-        u64::from(args.half_time) * u64::try_from(sp.simulator_step.max(1)).unwrap_or(100) / 1000,
-    )
-    .map_err(|_| anyhow!("--half-time {} is too long", args.half_time))?;
+    sp.set_half_time_cycles(args.half_time)
+        .map_err(|e| anyhow!("--half-time: {e}"))?;
     sp.nr_extra_halfs = 0;
     sp.penalty_shoot_outs = false;
     sp.game_over_wait = 10;
@@ -234,6 +239,12 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     sp.port = 0;
     sp.coach_port = 0;
     sp.olcoach_port = 0;
+    // A restarted coach that finds its online-coach slot still held falls back to the
+    // trainer port (coach::runtime), which needs coach mode alongside the referee.
+    sp.coach_w_referee = true;
+    // The match supervises its players: one that crashed reconnects at once, which
+    // rcssserver would refuse until the next stoppage.
+    config.reconnect_in_play_on = true;
     let logs = format!("{}/", args.logs.display());
     sp.game_log_dir = logs.clone();
     sp.text_log_dir = logs;
@@ -246,12 +257,122 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     Ok(config)
 }
 
+/// One team's bus router, kept so a `cut-bus` fault can take it away and bring it
+/// back on the same endpoint.
+struct TeamRouter {
+    endpoint: String,
+    router: Option<bus::router::RouterHandle>,
+}
+
+/// Fault bookkeeping for one game.
+struct Faults<'a> {
+    list: &'a [Fault],
+    outcomes: Vec<Outcome>,
+    /// Coach kills waiting for the restarted coach: (fault index, connections seen
+    /// before the kill).
+    coach_waits: Vec<(usize, TeamSide, u32)>,
+    floods: Vec<(usize, tokio::task::JoinHandle<u64>)>,
+}
+
+impl Faults<'_> {
+    fn back(&mut self, side: TeamSide, unum: u8, now: u32) {
+        for (f, o) in self.list.iter().zip(self.outcomes.iter_mut()) {
+            if f.kind == (FaultKind::KillPlayer { side, unum })
+                && o.fired_at.is_some()
+                && o.back_at.is_none()
+            {
+                o.back_at = Some(now);
+            }
+        }
+    }
+}
+
+/// How long the next cycle waits for a player that is being restarted.
+const RESTART_HOLD: Duration = Duration::from_millis(600);
+
+/// A player died or is back: tell the server (it retires the dead client at once and
+/// holds the next cycle for the restart, bounded), and note a killed player's return.
+async fn on_change(
+    control: &server::net::ServerControl,
+    team: &str,
+    side: TeamSide,
+    change: Change,
+    faults: &mut Faults<'_>,
+    clock: &server::net::ServerClock,
+) {
+    match change {
+        Change::Died { unum } => {
+            control
+                .send(Control::PlayerDown {
+                    team: team.to_string(),
+                    unum,
+                    hold: RESTART_HOLD,
+                })
+                .await;
+        }
+        Change::Back { unum } => faults.back(side, unum, clock.time()),
+        Change::Gone { .. } | Change::Nothing => {}
+    }
+}
+
+fn side_index(side: TeamSide) -> usize {
+    match side {
+        TeamSide::Left => 0,
+        TeamSide::Right => 1,
+    }
+}
+
+/// UDP garbage at the server's three well-known ports, `per_second` datagrams a
+/// second, from cycle `at` until `until` (the server's clock); returns how many went
+/// out. The bytes are seeded, so a flood is the same every run.
+fn flood(
+    ports: [u16; 3],
+    clock: std::sync::Arc<server::net::ServerClock>,
+    per_second: u32,
+    until: u32,
+    seed: u64,
+) -> tokio::task::JoinHandle<u64> {
+    tokio::spawn(async move {
+        let Ok(sock) = tokio::net::UdpSocket::bind("127.0.0.1:0").await else {
+            tracing::error!("flood: cannot bind a socket");
+            return 0;
+        };
+        let mut x = seed | 1;
+        let mut next = move || {
+            // xorshift64: cheap, seeded garbage.
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut sent = 0u64;
+        let start = tokio::time::Instant::now();
+        let mut tick = tokio::time::interval(Duration::from_millis(1));
+        let mut buf = [0u8; 256];
+        while clock.time() < until {
+            tick.tick().await;
+            // Keep to the rate over the whole flood, not per tick (ticks slip).
+            let due = start.elapsed().as_micros() as u64 * u64::from(per_second) / 1_000_000;
+            while sent < due {
+                let len = 1 + (next() % 200) as usize;
+                for b in buf[..len].iter_mut() {
+                    *b = next() as u8;
+                }
+                let port = ports[(sent % 3) as usize];
+                let _ = sock.try_send_to(&buf[..len], (std::net::Ipv4Addr::LOCALHOST, port).into());
+                sent += 1;
+            }
+        }
+        sent
+    })
+}
+
 async fn play_one(
     args: &Args,
     left: &Side,
     right: &Side,
     seed: u64,
-) -> Result<(MatchResult, Vec<String>)> {
+) -> Result<(MatchResult, Vec<String>, Vec<String>)> {
     let config = server_config(args, seed)?;
     // The server writes the game and text logs (rcssserver's .rcg/.rcl) and, with
     // --watch, feeds the web monitor.
@@ -272,38 +393,49 @@ async fn play_one(
     let server = server::log::bind(config, frames)
         .await
         .context("starting the embedded server")?;
-    let (port, _, olcoach_port) = server.ports();
+    let (port, trainer_port, olcoach_port) = server.ports();
+    let clock = server.clock();
+    let control = server.control();
 
-    // The bus: an embedded router, the players as its clients (comes up in ~20 ms).
-    let mut router = None;
-    let mut endpoint = None;
-    let mut bus_args: Vec<String> = vec![
-        "--comms".into(),
-        args.comms.clone(),
-        "--seed".into(),
-        seed.to_string(),
-    ];
-    if args.comms == "bus" {
-        let ep = format!("tcp/127.0.0.1:{}", free_tcp_port()?);
-        router = Some(
-            bus::router::start(&ep)
+    // The bus: one embedded router per team, its players and coach its clients (each
+    // comes up in ~20 ms). A team's bus is its own, as it would be on its own hosts.
+    let mut routers: Vec<TeamRouter> = Vec::new();
+    if args.comms == CommsMode::Bus {
+        for _ in 0..2 {
+            let ep = format!("tcp/127.0.0.1:{}", free_tcp_port()?);
+            let r = bus::router::start(&ep)
                 .await
-                .map_err(|e| anyhow!("bus router: {e}"))?,
-        );
-        bus_args.extend([
-            "--bus-mode".into(),
-            "client".into(),
-            "--bus-connect".into(),
-            ep.clone(),
-        ]);
-        endpoint = Some(ep);
+                .map_err(|e| anyhow!("bus router: {e}"))?;
+            routers.push(TeamRouter {
+                endpoint: ep,
+                router: Some(r),
+            });
+        }
     }
-    bus_args.extend(args.shaping.args());
+    let endpoint = |i: usize| routers.get(i).map(|r| r.endpoint.clone());
+    let bus_args = |i: usize| -> Vec<String> {
+        let mut v: Vec<String> = vec![
+            "--comms".into(),
+            args.comms.as_str().into(),
+            "--seed".into(),
+            seed.to_string(),
+        ];
+        if let Some(ep) = endpoint(i) {
+            v.extend([
+                "--bus-mode".into(),
+                "client".into(),
+                "--bus-connect".into(),
+                ep,
+            ]);
+        }
+        v.extend(args.shaping.args());
+        v
+    };
 
     // One key per team, shared by its players and its coach.
     let (lkey, rkey) = (supervise::random_key()?, supervise::random_key()?);
-    let spec = |s: &Side, key: &str, interception| -> Result<TeamSpec> {
-        let mut extra = bus_args.clone();
+    let spec = |s: &Side, i: usize, key: &str, interception| -> Result<TeamSpec> {
+        let mut extra = bus_args(i);
         if interception == super::player::InterceptionArg::Learned {
             extra.extend(["--interception".into(), "learned".into()]);
         }
@@ -316,28 +448,29 @@ async fn play_one(
             idle: s.idle,
             extra,
             env: vec![("LOCKERROOM_TEAM_KEY".into(), key.to_owned())],
+            first: 1,
             players: 11,
             record_dir: args.record.clone(),
         })
     };
     let (lspec, rspec) = (
-        spec(left, &lkey, args.left_interception)?,
-        spec(right, &rkey, args.right_interception)?,
+        spec(left, 0, &lkey, args.left_interception)?,
+        spec(right, 1, &rkey, args.right_interception)?,
     );
     // The coaches: before the players, so each is on the bus (with the second-half
     // agreement pushed) when its team arrives; the server takes a coach once its team
     // has a player.
-    let coach_spec =
-        |s: &Side, key: &str, second: &Option<PathBuf>| coach::match_support::MatchCoachSpec {
+    let coach_spec = |s: &Side, i: usize, key: &str, second: &Option<PathBuf>| {
+        coach::match_support::MatchCoachSpec {
             team: s.name.clone(),
             host: "127.0.0.1".into(),
             olcoach_port,
-            trainer_port: None,
+            trainer_port: Some(trainer_port),
             agreement: s.agreement.clone(),
             second_half: second.clone(),
-            bus_endpoint: endpoint.clone(),
+            bus_endpoint: endpoint(i),
             team_key: key.to_owned(),
-            comms: if args.comms == "bus" {
+            comms: if args.comms == CommsMode::Bus {
                 "bus".into()
             } else {
                 "server".into()
@@ -346,24 +479,25 @@ async fn play_one(
             state_file: Some(args.logs.join(format!("coach-{}-{seed}.json", s.name))),
             verbose: 0,
             exe: None,
-        };
-    let mut coaches = Vec::new();
-    if !args.no_coach && args.comms != "none" {
-        for (s, key, second) in [
-            (left, &lkey, &args.left_second_half),
-            (right, &rkey, &args.right_second_half),
+        }
+    };
+    let mut coaches: Vec<(TeamSide, coach::match_support::MatchCoach)> = Vec::new();
+    if !args.no_coach && args.comms != CommsMode::None {
+        for (side, i, s, key, second) in [
+            (TeamSide::Left, 0, left, &lkey, &args.left_second_half),
+            (TeamSide::Right, 1, right, &rkey, &args.right_second_half),
         ] {
             if s.rigid || s.idle {
                 continue;
             }
-            let cs = coach_spec(s, key, second);
+            let cs = coach_spec(s, i, key, second);
             if let Some(f) = &cs.state_file {
                 let _ = std::fs::remove_file(f);
             }
             let c = coach::match_support::MatchCoach::start(cs)
                 .await
                 .map_err(|e| anyhow!("the coach of {}: {e}", s.name))?;
-            coaches.push(c);
+            coaches.push((side, c));
         }
     }
     let bar = if args.quiet {
@@ -382,51 +516,181 @@ async fn play_one(
         lspec.team, rspec.team
     ));
     let start = Instant::now();
-    let mut lp: Vec<PlayerProc> = supervise::start_team(&lspec).await?;
-    let mut rp: Vec<PlayerProc> = supervise::start_team(&rspec).await?;
-    for c in &coaches {
+    let mut lteam = Team::start(lspec).await?;
+    let mut rteam = Team::start(rspec).await?;
+    for (_, c) in &coaches {
         if !c.wait_connected(Duration::from_secs(5)).await {
             tracing::warn!("a coach is not connected to the server yet");
         }
     }
-    bar.set_message(format!(
-        "seed {seed}: {} vs {} playing",
-        lspec.team, rspec.team
-    ));
+    let names = [lteam.spec.team.clone(), rteam.spec.team.clone()];
+    bar.set_message(format!("seed {seed}: {} vs {} playing", names[0], names[1]));
 
+    let list: Vec<Fault> = args.fault.iter().flatten().cloned().collect();
+    let mut faults = Faults {
+        list: &list,
+        outcomes: vec![Outcome::default(); list.len()],
+        coach_waits: Vec::new(),
+        floods: Vec::new(),
+    };
     let mut game = tokio::spawn(server.run_until_end());
+    // With faults to place, look at the clock about every cycle (a synch-mode cycle
+    // takes a few ms); otherwise twice a second is enough for the coaches and the bar.
+    let period = if list.is_empty() {
+        Duration::from_millis(500)
+    } else {
+        Duration::from_millis(2)
+    };
+    let mut tick = tokio::time::interval(period);
+    let mut last_status = Instant::now();
     let result = loop {
         tokio::select! {
             r = &mut game => break r.map_err(|e| anyhow!("server task: {e}"))?,
             _ = tokio::signal::ctrl_c() => {
                 bar.finish_and_clear();
-                supervise::stop_all(&mut lp, Duration::ZERO).await;
-                supervise::stop_all(&mut rp, Duration::ZERO).await;
+                lteam.stop(Duration::ZERO).await;
+                rteam.stop(Duration::ZERO).await;
                 game.abort();
                 bail!("interrupted");
             }
-            _ = tokio::time::sleep(Duration::from_millis(500)) => {
-                let a = supervise::supervise_once(&lspec, &mut lp, false).await;
-                let b = supervise::supervise_once(&rspec, &mut rp, false).await;
-                for c in coaches.iter_mut() {
-                    c.supervise(false).await;
+            ev = lteam.next_event() => {
+                let change = lteam.handle(ev);
+                on_change(&control, &names[0], TeamSide::Left, change, &mut faults, &clock).await;
+            }
+            ev = rteam.next_event() => {
+                let change = rteam.handle(ev);
+                on_change(&control, &names[1], TeamSide::Right, change, &mut faults, &clock).await;
+            }
+            _ = tick.tick() => {
+                let now = clock.time();
+                for (k, f) in list.iter().enumerate() {
+                    let o = &mut faults.outcomes[k];
+                    if o.fired_at.is_none() && now >= f.at {
+                        o.fired_at = Some(now);
+                        match &f.kind {
+                            FaultKind::KillPlayer { side, unum } => {
+                                let team = match side {
+                                    TeamSide::Left => &mut lteam,
+                                    TeamSide::Right => &mut rteam,
+                                };
+                                if !team.kill(*unum) {
+                                    tracing::warn!(fault = %fault::Line(f, o), "the player to kill is not running");
+                                }
+                            }
+                            FaultKind::KillCoach { side } => {
+                                match coaches.iter().find(|(s, _)| s == side) {
+                                    Some((_, c)) => match c.pid().and_then(|p| i32::try_from(p).ok()) {
+                                        Some(pid) => {
+                                            faults.coach_waits.push((k, *side, c.connections()));
+                                            // SAFETY: kill(2) on our own child, still
+                                            // waited on by its MatchCoach.
+                                            unsafe { libc::kill(pid, libc::SIGKILL) };
+                                            // Its slot is freed now, not after a think
+                                            // that waits for it in vain.
+                                            control.send(Control::CoachDown { team: names[side_index(*side)].clone() }).await;
+                                        }
+                                        None => tracing::warn!("the coach to kill is not running"),
+                                    },
+                                    None => tracing::warn!("--fault kill:coach-{}: that team has no coach", side.letter()),
+                                }
+                            }
+                            FaultKind::CutBus { side, .. } => {
+                                match routers.get_mut(side_index(*side)).and_then(|r| r.router.take()) {
+                                    Some(r) => {
+                                        let _ = r.close().await;
+                                    }
+                                    None => tracing::warn!("--fault cut-bus: no bus to cut (--comms bus)"),
+                                }
+                            }
+                            FaultKind::Flood { per_second, until } => {
+                                let ports = [port, trainer_port, olcoach_port];
+                                faults.floods.push((k, flood(ports, clock.clone(), *per_second, *until, seed)));
+                            }
+                        }
+                    }
+                    if let FaultKind::CutBus { side, until } = &f.kind
+                        && o.fired_at.is_some()
+                        && o.restored_at.is_none()
+                        && now >= *until
+                        && let Some(r) = routers.get_mut(side_index(*side))
+                    {
+                        match bus::router::start(&r.endpoint).await {
+                            Ok(h) => {
+                                r.router = Some(h);
+                                o.restored_at = Some(clock.time());
+                            }
+                            Err(e) => tracing::warn!("bringing the bus back: {e}"),
+                        }
+                    }
                 }
-                bar.set_message(format!("seed {seed}: {} vs {}, {a}+{b} players running", lspec.team, rspec.team));
+                let time = clock.time();
+                let (outcomes, waits) = (&mut faults.outcomes, &mut faults.coach_waits);
+                waits.retain(|(k, side, before)| {
+                    let back = coaches
+                        .iter()
+                        .find(|(s, _)| s == side)
+                        .is_some_and(|(_, c)| c.connections() > *before);
+                    if back {
+                        outcomes[*k].back_at = Some(time);
+                    }
+                    !back
+                });
+                if last_status.elapsed() >= Duration::from_millis(500) || list.is_empty() {
+                    last_status = Instant::now();
+                    for (_, c) in coaches.iter_mut() {
+                        c.supervise(false).await;
+                    }
+                    bar.set_message(format!(
+                        "seed {seed}: {} vs {} at {time}, {}+{} players running",
+                        names[0],
+                        names[1],
+                        lteam.running(),
+                        rteam.running()
+                    ));
+                } else if !faults.coach_waits.is_empty() {
+                    // A coach is being restarted: look after it every tick.
+                    for (_, c) in coaches.iter_mut() {
+                        c.supervise(false).await;
+                    }
+                }
             }
         }
     };
     bar.finish_and_clear();
-    supervise::stop_all(&mut lp, Duration::from_secs(2)).await;
-    supervise::stop_all(&mut rp, Duration::from_secs(2)).await;
+    lteam.set_over();
+    rteam.set_over();
+    lteam.stop(Duration::from_secs(2)).await;
+    rteam.stop(Duration::from_secs(2)).await;
     let mut adopted = Vec::new();
-    for c in coaches {
+    for (_, c) in coaches {
         adopted.extend(c.finish(Duration::from_secs(3)).await);
     }
-    if let Some(r) = router {
-        let _ = r.close().await;
+    for (k, h) in faults.floods.drain(..) {
+        faults.outcomes[k].sent = h.await.unwrap_or(0);
+    }
+    for r in routers {
+        if let Some(h) = r.router {
+            let _ = h.close().await;
+        }
     }
     tracing::info!(wall = ?start.elapsed(), cycles = result.cycles, "match over");
-    Ok((result, adopted))
+    let mut report: Vec<String> = list
+        .iter()
+        .zip(&faults.outcomes)
+        .map(|(f, o)| fault::Line(f, o).to_string())
+        .collect();
+    let restarts = lteam.restarts() + rteam.restarts();
+    if !list.is_empty() || restarts > 0 {
+        let st = &result.stats;
+        report.push(format!(
+            "SUPERVISION restarts={restarts} max_cycle_gap_ms={} missed_dones={} retired_clients={} server_dropped={}",
+            result.max_cycle_gap.as_millis(),
+            st.missed_dones,
+            st.retired_clients,
+            st.dropped_garbage + st.dropped_unknown_source + st.dropped_flood + st.dropped_wrong_port + st.dropped_oversized
+        ));
+    }
+    Ok((result, adopted, report))
 }
 
 fn print_table(left: &Side, right: &Side, results: &[(u64, MatchResult)]) {

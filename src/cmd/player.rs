@@ -19,13 +19,25 @@ pub enum CommsMode {
     None,
 }
 
+impl CommsMode {
+    /// The flag's value, for a child's command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CommsMode::Bus => "bus",
+            CommsMode::Server => "server",
+            CommsMode::None => "none",
+        }
+    }
+}
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The team name (rcssserver's `init TEAM`).
     #[arg(long)]
     pub team: String,
-    /// The uniform number this process plays; with --reconnect, the one to take back.
-    /// rcssserver assigns numbers in connection order, so start players in order.
+    /// The uniform number this process plays: with --reconnect, the one to take back;
+    /// otherwise the number the server must give (rcssserver assigns numbers in
+    /// connection order, so start players in order), and a different one is an error.
     #[arg(long)]
     pub unum: Option<u8>,
     /// Connect as the goalie.
@@ -155,6 +167,7 @@ pub fn run(args: Args) -> Result<()> {
         rigid: args.rigid,
         idle: args.idle,
         reconnect: if args.reconnect { args.unum } else { None },
+        expect_unum: if args.reconnect { None } else { args.unum },
         comms,
         server_timeout: Duration::from_secs(args.server_timeout),
         announce: true,

@@ -33,6 +33,10 @@ pub struct Args {
     /// Address to bind the ports on.
     #[arg(long, default_value = "127.0.0.1")]
     pub bind: IpAddr,
+    /// Take `(reconnect ...)` during play_on too (rcssserver 19 refuses it there), so a
+    /// supervised player that crashed is back at once rather than at the next stoppage.
+    #[arg(long)]
+    pub reconnect_in_play_on: bool,
     /// Folder with `server.conf` and `player.conf` (rcssserver's `RCSS_CONF_DIR`).
     #[arg(long, conflicts_with_all = ["server_conf", "player_conf"])]
     pub conf_dir: Option<PathBuf>,
@@ -107,6 +111,7 @@ pub fn run(args: Args) -> Result<()> {
         player: pp,
         seed,
         bind: args.bind,
+        reconnect_in_play_on: args.reconnect_in_play_on,
     };
     let web = args.web;
     let every = args.web_every;
@@ -128,6 +133,12 @@ pub fn run(args: Args) -> Result<()> {
             .context("cannot bind the server ports")?;
         let (p, t, c) = server.ports();
         tracing::info!(player = p, trainer = t, coach = c, "server listening");
+        // On stdout, for whoever started it with port 0 (tests, scripts).
+        println!("SERVER player={p} trainer={t} coach={c}");
+        {
+            use std::io::Write;
+            let _ = std::io::stdout().flush();
+        }
         // Ctrl-C or SIGTERM drops the server, which stops it and lets the logs close
         // and take their final names (rcssserver finishes its logs on a signal too).
         let mut term = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())?;

@@ -1,13 +1,20 @@
 //! `lockerroom team`: eleven players against any server, the goalie first, as a base
-//! team's `start.sh` does; it stays in the foreground supervising them until the match
-//! ends or Ctrl-C.
+//! team's `start.sh` does; it stays in the foreground supervising them (a player that
+//! dies is restarted with `(reconnect ...)`) until the match ends or Ctrl-C.
+//!
+//! With `--comms bus` the players are clients of a zenoh router: by default one this
+//! command starts on a free loopback port; with `--router tcp/H:P` an existing one
+//! (`lockerroom router`, or `zenohd`), for a team spread over machines. The team key
+//! comes from `LOCKERROOM_TEAM_KEY` or `--team-key-file`, never from the command line;
+//! a team with its own router and no key gets a fresh one for the run.
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow, bail};
 
-use super::supervise::{self, TeamSpec};
+use super::player::CommsMode;
+use super::supervise::{self, Change, Team, TeamSpec};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -23,59 +30,148 @@ pub struct Args {
     /// The paper's rigid baseline team.
     #[arg(long)]
     pub rigid: bool,
+    /// The first uniform number to start (with --players, a part of the team: the
+    /// other part runs elsewhere, started after this one).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=11))]
+    pub first: u8,
     /// How many players (11 for a match).
     #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u8).range(1..=11))]
     pub players: u8,
     /// How team messages travel during play: bus, server (say/hear) or none.
-    #[arg(long, default_value = "server")]
-    pub comms: String,
+    #[arg(long, value_enum, default_value = "server")]
+    pub comms: CommsMode,
+    /// The zenoh router to join (`tcp/HOST:PORT`), with --comms bus. Without it, a
+    /// router is started here on a free loopback port.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub router: Option<String>,
+    /// A file holding the team key (else the LOCKERROOM_TEAM_KEY environment variable).
+    #[arg(long, value_name = "PATH")]
+    pub team_key_file: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !["bus", "server", "none"].contains(&args.comms.as_str()) {
-        bail!("--comms must be bus, server or none, not `{}`", args.comms);
+    if u16::from(args.first) + u16::from(args.players) > 12 {
+        bail!(
+            "--first {} --players {} goes past uniform number 11",
+            args.first,
+            args.players
+        );
+    }
+    if args.router.is_some() && args.comms != CommsMode::Bus {
+        bail!("--router is for --comms bus");
     }
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()?;
-    rt.block_on(async move {
-        let mut env = Vec::new();
-        let mut extra = vec!["--comms".to_string(), args.comms.clone()];
-        if args.comms == "bus" {
-            // Against an outside server the bus is the team's own: a key for this run.
-            env.push(("LOCKERROOM_TEAM_KEY".to_string(), supervise::random_key()?));
-            extra.push("--bus-mode".into());
-            extra.push("peer".into());
-        }
-        let spec = TeamSpec {
-            team: args.team.clone(),
-            host: args.host.clone(),
-            port: args.port,
-            agreement: args.agreement.clone(),
-            rigid: args.rigid,
-            idle: false,
-            extra,
-            env,
-            players: args.players,
-            record_dir: None,
+    rt.block_on(run_team(args))
+}
+
+async fn run_team(args: Args) -> Result<()> {
+    let mut env = Vec::new();
+    let mut extra = vec!["--comms".to_string(), args.comms.as_str().to_string()];
+    let mut router = None;
+    if args.comms == CommsMode::Bus {
+        let endpoint = match &args.router {
+            Some(ep) => ep.clone(),
+            None => {
+                let l = std::net::TcpListener::bind("127.0.0.1:0")?;
+                let ep = format!("tcp/127.0.0.1:{}", l.local_addr()?.port());
+                drop(l);
+                let r = bus::router::start(&ep)
+                    .await
+                    .map_err(|e| anyhow!("starting the team's bus router on {ep}: {e}"))?;
+                eprintln!("{}: bus router on {ep}", args.team);
+                router = Some(r);
+                ep
+            }
         };
-        let mut players = supervise::start_team(&spec).await?;
-        eprintln!("{}: {} players connected", spec.team, players.len());
-        loop {
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => {
-                    eprintln!("interrupted; stopping the players");
-                    supervise::stop_all(&mut players, Duration::from_millis(200)).await;
-                    return Ok(());
+        match &args.team_key_file {
+            Some(path) => {
+                // Checked here, so a bad file fails once, before any player starts.
+                bus::TeamKey::from_file(path).map_err(|e| anyhow!("{e}"))?;
+                extra.extend(["--team-key-file".into(), path.display().to_string()]);
+            }
+            None => match std::env::var(bus::auth::DEFAULT_KEY_ENV) {
+                Ok(k) if !k.is_empty() => {
+                    env.push((bus::auth::DEFAULT_KEY_ENV.to_string(), k));
                 }
-                _ = tokio::time::sleep(Duration::from_millis(500)) => {
-                    if supervise::supervise_once(&spec, &mut players, false).await == 0 {
-                        eprintln!("{}: all players left (match over)", spec.team);
-                        return Ok(());
+                _ if args.router.is_none() => {
+                    // The whole team is here, on a router of its own: a key for this run.
+                    env.push((
+                        bus::auth::DEFAULT_KEY_ENV.to_string(),
+                        supervise::random_key()?,
+                    ));
+                }
+                _ => bail!(
+                    "a team on a shared router needs its key: set {} or give --team-key-file",
+                    bus::auth::DEFAULT_KEY_ENV
+                ),
+            },
+        }
+        extra.extend([
+            "--bus-mode".into(),
+            "client".into(),
+            "--bus-connect".into(),
+            endpoint,
+        ]);
+    }
+    let spec = TeamSpec {
+        team: args.team.clone(),
+        host: args.host.clone(),
+        port: args.port,
+        agreement: args.agreement.clone(),
+        rigid: args.rigid,
+        idle: false,
+        extra,
+        env,
+        first: args.first,
+        players: args.players,
+        record_dir: None,
+    };
+    let mut team = Team::start(spec).await?;
+    for (unum, pid) in team.pids() {
+        println!(
+            "TEAM {} player={unum} pid={}",
+            team.spec.team,
+            pid.unwrap_or(0)
+        );
+    }
+    println!(
+        "TEAM {} players={} connected",
+        team.spec.team,
+        team.running()
+    );
+    {
+        use std::io::Write;
+        let _ = std::io::stdout().flush();
+    }
+    let result = loop {
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => {
+                eprintln!("interrupted; stopping the players");
+                team.stop(Duration::from_millis(200)).await;
+                break Ok(());
+            }
+            ev = team.next_event() => {
+                match team.handle(ev) {
+                    Change::Died { unum } => eprintln!("{}: player {unum} died; restarting it", team.spec.team),
+                    Change::Back { unum } => {
+                        use std::io::Write;
+                        println!("TEAM {} player={unum} back", team.spec.team);
+                        let _ = std::io::stdout().flush();
                     }
+                    Change::Gone { .. } | Change::Nothing => {}
+                }
+                if team.running() == 0 {
+                    eprintln!("{}: all players left (match over)", team.spec.team);
+                    break Ok(());
                 }
             }
         }
-    })
+    };
+    if let Some(r) = router {
+        let _ = r.close().await;
+    }
+    result
 }

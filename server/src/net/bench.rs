@@ -115,6 +115,7 @@ pub async fn run_observed(
         player: PlayerParams::default(),
         seed,
         bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+        reconnect_in_play_on: false,
     };
     let engine = SimEngine::new(cfg.server.clone(), cfg.player.clone(), seed)
         .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))?;

@@ -41,5 +41,5 @@ pub mod session;
 pub mod sim_engine;
 
 pub use engine::{Engine, Observer};
-pub use server::{MatchResult, Server, ServerConfig};
+pub use server::{Control, MatchResult, Server, ServerClock, ServerConfig, ServerControl};
 pub use session::{Port, Session, SessionConfig, Stats};

@@ -13,7 +13,7 @@
 use std::io;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr, UdpSocket as StdSocket};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use bridge::params::{PlayerParams, ServerParams};
@@ -35,6 +35,9 @@ pub struct ServerConfig {
     pub seed: u64,
     /// Address to bind (127.0.0.1 unless told otherwise).
     pub bind: IpAddr,
+    /// Take reconnects during play_on ([`SessionConfig::reconnect_in_play_on`]; off,
+    /// as in rcssserver, unless asked).
+    pub reconnect_in_play_on: bool,
 }
 
 impl Default for ServerConfig {
@@ -44,6 +47,7 @@ impl Default for ServerConfig {
             player: PlayerParams::default(),
             seed: 0,
             bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
+            reconnect_in_play_on: false,
         }
     }
 }
@@ -62,6 +66,8 @@ pub struct MatchResult {
     /// CPU time of the server thread.
     pub cpu: Duration,
     pub wall: Duration,
+    /// The longest wall time between two consecutive cycles after the kick-off.
+    pub max_cycle_gap: Duration,
     /// True when the game ended by itself (auto mode), false when stopped.
     pub game_over: bool,
 }
@@ -80,9 +86,85 @@ impl MatchResult {
     }
 }
 
+/// The server's clock as seen from outside its thread: the current time, and the
+/// longest wall time between two consecutive cycles of play (a stall). A supervisor
+/// reads it to place faults and restarts on the server's time line.
+#[derive(Debug, Default)]
+pub struct ServerClock {
+    time: AtomicU32,
+    max_gap_us: AtomicU64,
+}
+
+impl ServerClock {
+    /// The server time (cycles).
+    pub fn time(&self) -> u32 {
+        self.time.load(Ordering::Relaxed)
+    }
+    /// The longest wall time between two consecutive cycles since the kick-off.
+    pub fn max_cycle_gap(&self) -> Duration {
+        Duration::from_micros(self.max_gap_us.load(Ordering::Relaxed))
+    }
+}
+
+/// Follows the session's time for [`ServerClock`].
+struct ClockKeeper {
+    clock: Arc<ServerClock>,
+    last: u32,
+    at: Instant,
+}
+
+impl ClockKeeper {
+    fn tick(&mut self, time: u32) {
+        if time == self.last {
+            return;
+        }
+        let now = Instant::now();
+        // From the first cycle of play on: the time-0 phase waits for clients on
+        // purpose (connect_wait, the 50 ms before each think).
+        if self.last >= 1 {
+            let gap = u64::try_from(now.duration_since(self.at).as_micros()).unwrap_or(u64::MAX);
+            self.clock.max_gap_us.fetch_max(gap, Ordering::Relaxed);
+        }
+        self.last = time;
+        self.at = now;
+        self.clock.time.store(time, Ordering::Relaxed);
+    }
+}
+
+/// What a supervisor in the same process can tell the server.
+#[derive(Debug, Clone)]
+pub enum Control {
+    /// A player's process died ([`Session::player_down`]): retire its client now, and
+    /// in synch mode hold the next cycle until it is connected again, at most `hold`
+    /// (a referee's pause for an injured player; a match never stalls longer).
+    PlayerDown {
+        team: String,
+        unum: u8,
+        hold: Duration,
+    },
+    /// A team's online coach died ([`Session::coach_down`]): free its slot now.
+    CoachDown { team: String },
+}
+
+/// A handle to send [`Control`]s to a running server.
+#[derive(Debug, Clone)]
+pub struct ServerControl {
+    tx: mpsc::Sender<Incoming>,
+}
+
+impl ServerControl {
+    /// Sends `c`; it waits for room behind datagrams already queued, and is never
+    /// dropped (a flood drops datagrams, not controls). False if the server is gone.
+    pub async fn send(&self, c: Control) -> bool {
+        self.tx.send(Incoming::Control(c)).await.is_ok()
+    }
+}
+
 /// A running server.
 pub struct Server {
     ports: [u16; 3],
+    clock: Arc<ServerClock>,
+    control: ServerControl,
     stop: Option<oneshot::Sender<()>>,
     done: oneshot::Receiver<MatchResult>,
     thread: Option<std::thread::JoinHandle<()>>,
@@ -152,7 +234,21 @@ impl Server {
         let (stop_tx, stop_rx) = oneshot::channel();
         let (done_tx, done_rx) = oneshot::channel();
         let bind = config.bind;
-        let mut session = Session::new(engine, SessionConfig { seed: config.seed });
+        let clock = Arc::new(ServerClock::default());
+        let (tx, rx) = mpsc::channel::<Incoming>(4096);
+        let control = ServerControl { tx: tx.clone() };
+        let keeper = ClockKeeper {
+            clock: clock.clone(),
+            last: 0,
+            at: Instant::now(),
+        };
+        let mut session = Session::new(
+            engine,
+            SessionConfig {
+                seed: config.seed,
+                reconnect_in_play_on: config.reconnect_in_play_on,
+            },
+        );
         if let Some(o) = observer {
             session.set_observer(o);
         }
@@ -169,11 +265,13 @@ impl Server {
                         return;
                     }
                 };
-                let result = rt.block_on(drive(session, socks, bind, stop_rx));
+                let result = rt.block_on(drive(session, socks, bind, stop_rx, keeper, (tx, rx)));
                 let _ = done_tx.send(result);
             })?;
         Ok(Server {
             ports,
+            clock,
+            control,
             stop: Some(stop_tx),
             done: done_rx,
             thread: Some(thread),
@@ -183,6 +281,16 @@ impl Server {
     /// The bound (player, trainer, online coach) ports.
     pub fn ports(&self) -> (u16, u16, u16) {
         (self.ports[0], self.ports[1], self.ports[2])
+    }
+
+    /// A handle for the supervisor's [`Control`]s.
+    pub fn control(&self) -> ServerControl {
+        self.control.clone()
+    }
+
+    /// The server's clock (time and stalls), readable while it runs.
+    pub fn clock(&self) -> Arc<ServerClock> {
+        self.clock.clone()
     }
 
     /// Wait for the match to end by itself (auto mode's `game_over_wait`).
@@ -228,11 +336,30 @@ fn empty_result() -> MatchResult {
         stats: Stats::default(),
         cpu: Duration::ZERO,
         wall: Duration::ZERO,
+        max_cycle_gap: Duration::ZERO,
         game_over: false,
     }
 }
 
-type Incoming = (Port, SocketAddr, Vec<u8>);
+/// What the socket readers pass to the driver.
+enum Incoming {
+    Datagram(Port, SocketAddr, Vec<u8>),
+    /// A client's dedicated (connected) socket reported its peer gone.
+    Gone(usize),
+    /// From the supervisor.
+    Control(Control),
+}
+
+/// Is this socket error the sign of a dead peer on a connected UDP socket? Linux
+/// reports the ICMP port-unreachable that follows a datagram to a closed port as
+/// ECONNREFUSED on the next call (rcssserver's `RemoteClient::recv` closes the client
+/// on any error but EWOULDBLOCK; these are the ones a dead peer causes).
+fn peer_gone(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::ConnectionRefused | io::ErrorKind::ConnectionReset
+    )
+}
 
 fn spawn_reader(
     sock: Arc<UdpSocket>,
@@ -247,16 +374,35 @@ fn spawn_reader(
                 Ok((n, from)) => {
                     // A full queue means a flood: drop (the session counts its own
                     // per-client budget; this bound keeps memory flat).
-                    if tx.try_send((port, from, buf[..n].to_vec())).is_err() {
+                    if tx
+                        .try_send(Incoming::Datagram(port, from, buf[..n].to_vec()))
+                        .is_err()
+                    {
                         if tx.is_closed() {
                             return;
                         }
                         dropped.fetch_add(1, Ordering::Relaxed);
                     }
                 }
-                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {}
-                Err(e) if e.kind() == io::ErrorKind::ConnectionReset => {}
-                Err(_) => return,
+                Err(e) if peer_gone(&e) => {
+                    if let Port::Client(i) = port {
+                        // The one message that must not be lost to a flood.
+                        let _ = tx.send(Incoming::Gone(i)).await;
+                        return;
+                    }
+                    // The well-known ports are not connected: an ICMP error there
+                    // belongs to some datagram sent to an unbound address; ignore it.
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    // Anything else leaves this port deaf: say so loudly, and for a
+                    // client socket retire the client rather than serve it blind.
+                    tracing::error!(?port, "socket reader stops: {e}");
+                    if let Port::Client(i) = port {
+                        let _ = tx.send(Incoming::Gone(i)).await;
+                    }
+                    return;
+                }
             }
         }
     });
@@ -272,6 +418,8 @@ struct Shell {
     /// Datagrams the readers dropped because the queue was full (a flood).
     queue_drops: Arc<AtomicU64>,
     send_errors: u64,
+    /// Players being restarted: (team, unum, hold the cycle until).
+    holds: Vec<(String, u8, Instant)>,
 }
 
 impl Shell {
@@ -284,11 +432,17 @@ impl Shell {
         }
     }
 
-    /// Give every new client its own socket.
+    /// Give every new client its own socket, connected to the client's address as
+    /// rcssserver's `RemoteClient::connect` does: it then hears only that client, and
+    /// a dead client shows up as an error on it ([`Incoming::Gone`]).
     fn grow<E: Engine>(&mut self, s: &Session<E>) {
         while self.sockets.len() < 3 + s.client_count() {
             let i = self.sockets.len() - 3;
+            let peer = s.client_addr(i);
             let sock = bind_std(self.bind, 0).and_then(|s| {
+                if let Some(peer) = peer {
+                    s.connect(peer)?;
+                }
                 let send = s.try_clone()?;
                 Ok((UdpSocket::from_std(s)?, send))
             });
@@ -316,19 +470,58 @@ impl Shell {
 
     fn flush<E: Engine>(&mut self, s: &mut Session<E>) {
         self.grow(s);
+        let mut gone = Vec::new();
         while let Some((port, to, bytes)) = s.poll_transmit() {
-            if let Some(sock) = self.socket(port)
-                && sock.send_to(bytes, to).is_err()
-            {
+            let Some(sock) = self.socket(port) else {
+                continue;
+            };
+            // A client's socket is connected: `send` (a `send_to` on it would be
+            // refused with EISCONN on some systems).
+            let sent = match port {
+                Port::Client(_) => sock.send(bytes),
+                _ => sock.send_to(bytes, to),
+            };
+            if let Err(e) = sent {
                 self.send_errors += 1;
+                if let Port::Client(i) = port
+                    && peer_gone(&e)
+                {
+                    gone.push(i);
+                }
             }
+        }
+        for i in gone {
+            s.client_gone(i);
         }
     }
 
-    fn handle<E: Engine>(&mut self, s: &mut Session<E>, (port, from, data): Incoming) {
-        tracing::trace!(?port, %from, len = data.len(), "datagram");
-        s.handle(port, from, &data);
+    fn handle<E: Engine>(&mut self, s: &mut Session<E>, m: Incoming) {
+        match m {
+            Incoming::Datagram(port, from, data) => {
+                tracing::trace!(?port, %from, len = data.len(), "datagram");
+                s.handle(port, from, &data);
+            }
+            Incoming::Gone(i) => s.client_gone(i),
+            Incoming::Control(Control::PlayerDown { team, unum, hold }) => {
+                s.player_down(&team, unum);
+                if !hold.is_zero() {
+                    self.holds.push((team, unum, Instant::now() + hold));
+                }
+            }
+            Incoming::Control(Control::CoachDown { team }) => {
+                s.coach_down(&team);
+            }
+        }
         self.flush(s);
+    }
+
+    /// Drop the holds whose player is back or whose time is up; the earliest deadline
+    /// of the rest.
+    fn hold_until<E: Engine>(&mut self, s: &Session<E>) -> Option<Instant> {
+        let now = Instant::now();
+        self.holds
+            .retain(|(team, unum, until)| *until > now && !s.player_connected(team, *unum));
+        self.holds.iter().map(|h| h.2).min()
     }
 }
 
@@ -337,16 +530,18 @@ async fn drive<E: Engine>(
     socks: [StdSocket; 3],
     bind: IpAddr,
     mut stop: oneshot::Receiver<()>,
+    mut clock: ClockKeeper,
+    (tx, mut rx): (mpsc::Sender<Incoming>, mpsc::Receiver<Incoming>),
 ) -> MatchResult {
     let started = Instant::now();
     let cpu0 = thread_cpu_time();
-    let (tx, mut rx) = mpsc::channel::<Incoming>(4096);
     let mut shell = Shell {
         sockets: Vec::new(),
         bind,
         tx: tx.clone(),
         queue_drops: Arc::new(AtomicU64::new(0)),
         send_errors: 0,
+        holds: Vec::new(),
     };
     for (k, s) in socks.into_iter().enumerate() {
         let pair = s
@@ -365,7 +560,20 @@ async fn drive<E: Engine>(
     let mut game_over = false;
     if synch {
         'run: loop {
-            match session.advance() {
+            // A player is being restarted: the next cycle waits for it (bounded).
+            while let Some(until) = shell.hold_until(&session) {
+                tokio::select! {
+                    m = rx.recv() => match m {
+                        Some(m) => shell.handle(&mut session, m),
+                        None => break 'run,
+                    },
+                    _ = tokio::time::sleep_until(until.into()) => {}
+                    _ = &mut stop => break 'run,
+                }
+            }
+            let adv = session.advance();
+            clock.tick(session.engine().time());
+            match adv {
                 Advance::WaitDone => {
                     // rcssserver sleeps before it sends `(think)` (see
                     // `Session::think_delay`); what arrives meanwhile waits in the
@@ -436,7 +644,9 @@ async fn drive<E: Engine>(
         'rt: loop {
             tokio::select! {
                 _ = tick.tick() => {
-                    if session.advance() == Advance::GameOver {
+                    let adv = session.advance();
+                    clock.tick(session.engine().time());
+                    if adv == Advance::GameOver {
                         shell.flush(&mut session);
                         game_over = true;
                         break 'rt;
@@ -465,6 +675,7 @@ async fn drive<E: Engine>(
         stats,
         cpu: thread_cpu_time().saturating_sub(cpu0),
         wall: started.elapsed(),
+        max_cycle_gap: clock.clock.max_cycle_gap(),
         game_over,
     }
 }

@@ -85,6 +85,9 @@ pub struct Stats {
     pub missed_dones: u64,
     /// Datagrams the socket layer could not send (filled in by the shell).
     pub send_errors: u64,
+    /// Clients retired because their socket reported them gone (a dead process), or
+    /// because the same player reconnected from elsewhere.
+    pub retired_clients: u64,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,10 +136,16 @@ pub struct Transmit {
 }
 
 /// Session configuration.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct SessionConfig {
     /// Seed for the percept noise (the simulation has its own).
     pub seed: u64,
+    /// Take a `(reconnect ...)` during play_on too. rcssserver 19 refuses it there
+    /// (`Stadium::parsePlayerInit`: `(error cannot_reconnect_while_playon)`), and so
+    /// does this server unless asked: `lockerroom match`, which supervises its own
+    /// players, asks, so a crashed player is back at once instead of at the next
+    /// stoppage.
+    pub reconnect_in_play_on: bool,
 }
 
 /// What [`Session::advance`] stopped at.
@@ -261,6 +270,98 @@ impl<E: Engine> Session<E> {
     /// Number of client slots (each has its own socket, [`Port::Client`]).
     pub fn client_count(&self) -> usize {
         self.clients.len()
+    }
+
+    /// The address client `i` spoke from (its dedicated socket is connected to it, as
+    /// rcssserver's `RemoteClient` is, so a dead peer shows up as an error there).
+    pub fn client_addr(&self, i: usize) -> Option<SocketAddr> {
+        self.clients.get(i).map(|c| c.addr)
+    }
+
+    /// Is client `i` still served?
+    pub fn client_alive(&self, i: usize) -> bool {
+        self.clients.get(i).is_some_and(|c| c.alive)
+    }
+
+    fn team_side(&self, team: &str) -> Option<Side> {
+        [Side::Left, Side::Right]
+            .into_iter()
+            .find(|s| self.engine.team_name(*s) == Some(team))
+    }
+
+    /// Is player `unum` of `team` served by a live client?
+    pub fn player_connected(&self, team: &str, unum: u8) -> bool {
+        let Some(side) = self.team_side(team) else {
+            return false;
+        };
+        self.clients
+            .iter()
+            .any(|c| c.alive && c.kind == (Kind::Player { side, unum }))
+    }
+
+    /// The supervisor of `team` saw player `unum`'s process die: retire its client now,
+    /// as [`Session::client_gone`] would once the socket reported it. A process killed
+    /// in the middle of a think never answers it, and nothing is sent to it before the
+    /// next think, so no ICMP error can say so; without this the think would wait its
+    /// full timeout. Returns whether a live client was retired.
+    pub fn player_down(&mut self, team: &str, unum: u8) -> bool {
+        let Some(side) = self.team_side(team) else {
+            return false;
+        };
+        let Some(i) = self
+            .clients
+            .iter()
+            .position(|c| c.alive && c.kind == (Kind::Player { side, unum }))
+        else {
+            return false;
+        };
+        self.client_gone(i);
+        true
+    }
+
+    /// As [`Session::player_down`], for a team's online coach.
+    pub fn coach_down(&mut self, team: &str) -> bool {
+        let Some(side) = self.team_side(team) else {
+            return false;
+        };
+        let Some(i) = self
+            .clients
+            .iter()
+            .position(|c| c.alive && c.kind == (Kind::Coach { side }))
+        else {
+            return false;
+        };
+        self.client_gone(i);
+        true
+    }
+
+    /// Client `i`'s socket reported its peer gone (ECONNREFUSED after the process
+    /// died, or another hard error). rcssserver closes such a socket in
+    /// `RemoteClient::recv`/`send`, and `Stadium::removeDisconnectedClients` then
+    /// disables the player (`Player::disable`: parked off the field) and stops
+    /// serving and waiting for it; coaches and the trainer lose their slot, so a
+    /// restarted one can take it. The rest of the current think goes on without it.
+    pub fn client_gone(&mut self, i: usize) {
+        let Some(c) = self.clients.get_mut(i) else {
+            return;
+        };
+        if !c.alive {
+            return;
+        }
+        c.alive = false;
+        c.awaiting_done = false;
+        self.stats.retired_clients += 1;
+        if let Kind::Player { side, unum } = c.kind {
+            tracing::info!(
+                side = side.as_str(),
+                unum,
+                "a client's socket reports it gone; retiring it"
+            );
+            self.engine.disconnect_player(side, unum);
+        } else {
+            tracing::info!(kind = ?c.kind, "a client's socket reports it gone; retiring it");
+        }
+        self.flush_engine_events();
     }
     pub fn is_game_over(&self) -> bool {
         self.game_over
@@ -521,8 +622,27 @@ impl<E: Engine> Session<E> {
                         }
                     }
                     Some(PlayerCommand::Reconnect { team, unum }) => {
+                        if self.engine.play_mode() == PlayMode::PlayOn
+                            && !self.cfg.reconnect_in_play_on
+                        {
+                            self.send_unbound(
+                                port,
+                                from,
+                                &ServerMessage::Error(Code::new("cannot_reconnect_while_playon")),
+                            );
+                            return;
+                        }
                         match self.engine.reconnect_player(team, *unum) {
                             Ok((side, unum)) => {
+                                // rcssserver reuses the player's one client object: the
+                                // entry of the process that died (or of the address the
+                                // player had) stops being served and waited for.
+                                for c in &mut self.clients {
+                                    if c.alive && c.kind == (Kind::Player { side, unum }) {
+                                        c.alive = false;
+                                        self.stats.retired_clients += 1;
+                                    }
+                                }
                                 let ver = self
                                     .engine
                                     .player_version(side, unum)

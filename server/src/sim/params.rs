@@ -129,10 +129,7 @@ impl Params {
     }
 }
 
-fn secs_to_cycles(secs: i32, step: i32) -> i32 {
-    let v = i64::from(secs) * 1000 / i64::from(step.max(1));
-    v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32
-}
+use bridge::params::secs_to_cycles;
 
 fn check_finite(key: &str, text: &str) -> Result<(), ParamsError> {
     let t = text.trim_matches('"');

@@ -20,7 +20,13 @@ pub fn session_with(seed: u64, f: impl FnOnce(&mut ServerParams)) -> Session<Sim
     };
     f(&mut sp);
     let engine = SimEngine::new(sp, PlayerParams::default(), seed).unwrap();
-    Session::new(engine, SessionConfig { seed })
+    Session::new(
+        engine,
+        SessionConfig {
+            seed,
+            ..Default::default()
+        },
+    )
 }
 
 /// A loopback address.
