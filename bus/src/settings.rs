@@ -2,9 +2,9 @@
 //!
 //! The defaults suit a match on one machine or a LAN: peer mode, explicit `listen` and
 //! `connect` endpoints, multicast scouting off (it floods a shared network and finds
-//! strangers' sessions), and a short connect retry (50 ms, up to 1 s) so that a node
+//! strangers' sessions), and a short connect retry (50 ms) so that a node
 //! started before the one it connects to catches up quickly instead of after zenoh's
-//! default 1 s first retry. For players on several machines use client mode with a
+//! default 1 s first retry, and at most 100 ms between tries. For players on several machines use client mode with a
 //! router (`zenohd`, or [`crate::router::start`] in the match command): clients talk only
 //! to the router, so the network comes up in one round trip per client instead of a full
 //! peer mesh discovering itself.
@@ -114,10 +114,15 @@ impl BusConfig {
             None => {
                 let mut c = zenoh::Config::default();
                 set(&mut c, "scouting/multicast/enabled", "false")?;
+                // The retry also brings a session back after its router went away and
+                // returned (a cut link, a restarted router): at most 100 ms between
+                // tries. Measured with `match --fault cut-bus:l@150-400`: all eleven
+                // are heard again 22 cycles after the restore with 100 ms, 55 to 96
+                // with 250 ms or 1 s.
                 set(
                     &mut c,
                     "connect/retry",
-                    "{ period_init_ms: 50, period_max_ms: 1000, period_increase_factor: 2 }",
+                    "{ period_init_ms: 50, period_max_ms: 100, period_increase_factor: 2 }",
                 )?;
                 // A client retries for up to 10 s when its router is not up yet, instead
                 // of failing at once (zenoh's default for clients).

@@ -178,6 +178,12 @@ pub struct Outcome {
     pub sent: u64,
     /// Cut: the cycle the bus came back.
     pub restored_at: Option<u32>,
+    /// Cut: the players heard on the bus again after the restore (their telemetry),
+    /// the cycle the last of them was, and the cycle from which all of them reported
+    /// the same formation belief.
+    pub rejoined: u8,
+    pub rejoined_at: Option<u32>,
+    pub beliefs_agree_at: Option<u32>,
 }
 
 /// One fault's report line.
@@ -206,10 +212,13 @@ impl fmt::Display for Line<'_> {
             ),
             FaultKind::CutBus { side, until } => write!(
                 f,
-                "FAULT kind=cut-bus target={} at={} until={until} restored_at={}",
+                "FAULT kind=cut-bus target={} at={} until={until} restored_at={} rejoined={}/11 rejoined_at={} beliefs_agree_at={}",
                 side.letter(),
                 opt(o.fired_at),
-                opt(o.restored_at)
+                opt(o.restored_at),
+                o.rejoined,
+                opt(o.rejoined_at),
+                opt(o.beliefs_agree_at)
             ),
             FaultKind::Flood { per_second, until } => write!(
                 f,

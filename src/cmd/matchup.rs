@@ -12,6 +12,7 @@
 //! by_cycle=N` line per team and agreement follows the result line.
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -272,6 +273,69 @@ struct Faults<'a> {
     /// before the kill).
     coach_waits: Vec<(usize, TeamSide, u32)>,
     floods: Vec<(usize, tokio::task::JoinHandle<u64>)>,
+    /// Cuts restored: who is heard again on the bus.
+    rejoins: Vec<(usize, Arc<Mutex<Rejoin>>, tokio::task::JoinHandle<()>)>,
+}
+
+/// Who is heard on a team's bus again after a cut was restored.
+#[derive(Debug, Default)]
+struct Rejoin {
+    /// Each player's latest formation belief, from its telemetry since the restore.
+    beliefs: std::collections::BTreeMap<u8, String>,
+    all_at: Option<u32>,
+    agree_at: Option<u32>,
+}
+
+/// Listens to `team`'s telemetry on the restored router, as the coach does, and notes
+/// when all eleven are heard again and when their formation beliefs agree.
+async fn watch_rejoin(
+    endpoint: String,
+    team: String,
+    key: String,
+    clock: Arc<server::net::ServerClock>,
+    since: u32,
+    state: Arc<Mutex<Rejoin>>,
+) {
+    let (Ok(name), Ok(key)) = (
+        bus::TeamName::new(team.as_str()),
+        bus::TeamKey::from_bytes(key.as_bytes()),
+    ) else {
+        return;
+    };
+    let session = match bus::BusConfig::client(endpoint).to_zenoh() {
+        Ok(c) => match bus::zenoh::open(c).await {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!("watching the restored bus: {e}");
+                return;
+            }
+        },
+        Err(e) => {
+            tracing::warn!("watching the restored bus: {e}");
+            return;
+        }
+    };
+    let Ok(mut feed) = coach::telemetry::TelemetryFeed::declare(&session, name, key).await else {
+        return;
+    };
+    while let Some(t) = feed.next().await {
+        if t.cycle < since {
+            continue;
+        }
+        let now = clock.time();
+        let Ok(mut g) = state.lock() else {
+            return;
+        };
+        g.beliefs.insert(t.unum, t.formation.clone());
+        if g.beliefs.len() == 11 {
+            g.all_at.get_or_insert(now);
+            let first = g.beliefs.values().next().cloned();
+            if g.agree_at.is_none() && g.beliefs.values().all(|f| Some(f) == first.as_ref()) {
+                g.agree_at = Some(now);
+                return;
+            }
+        }
+    }
 }
 
 impl Faults<'_> {
@@ -532,6 +596,7 @@ async fn play_one(
         outcomes: vec![Outcome::default(); list.len()],
         coach_waits: Vec::new(),
         floods: Vec::new(),
+        rejoins: Vec::new(),
     };
     let mut game = tokio::spawn(server.run_until_end());
     // With faults to place, look at the clock about every cycle (a synch-mode cycle
@@ -617,7 +682,13 @@ async fn play_one(
                         match bus::router::start(&r.endpoint).await {
                             Ok(h) => {
                                 r.router = Some(h);
-                                o.restored_at = Some(clock.time());
+                                let at = clock.time();
+                                o.restored_at = Some(at);
+                                let st = Arc::new(Mutex::new(Rejoin::default()));
+                                let i = side_index(*side);
+                                let key = if i == 0 { lkey.clone() } else { rkey.clone() };
+                                let task = tokio::spawn(watch_rejoin(r.endpoint.clone(), names[i].clone(), key, clock.clone(), at, st.clone()));
+                                faults.rejoins.push((k, st, task));
                             }
                             Err(e) => tracing::warn!("bringing the bus back: {e}"),
                         }
@@ -667,6 +738,15 @@ async fn play_one(
     }
     for (k, h) in faults.floods.drain(..) {
         faults.outcomes[k].sent = h.await.unwrap_or(0);
+    }
+    for (k, st, task) in faults.rejoins.drain(..) {
+        task.abort();
+        if let Ok(g) = st.lock() {
+            let o = &mut faults.outcomes[k];
+            o.rejoined = u8::try_from(g.beliefs.len()).unwrap_or(u8::MAX);
+            o.rejoined_at = g.all_at;
+            o.beliefs_agree_at = g.agree_at;
+        }
     }
     for r in routers {
         if let Some(h) = r.router {

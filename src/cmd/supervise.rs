@@ -88,6 +88,15 @@ fn player_command(spec: &TeamSpec, unum: u8, reconnect: bool) -> Result<Command>
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .kill_on_drop(true);
+    // Kill on drop covers a supervisor that ends; a supervisor that is itself killed
+    // (SIGKILL, a crash) takes its players with it through the parent-death signal.
+    // SAFETY: prctl(2) only, async-signal-safe, in the child between fork and exec.
+    unsafe {
+        c.pre_exec(|| {
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            Ok(())
+        });
+    }
     Ok(c)
 }
 
