@@ -89,7 +89,7 @@ fn team_players_meet_on_their_own_router_and_a_killed_one_comes_back() {
     );
     let args = |v: &[&str]| -> Vec<String> { v.iter().map(|s| s.to_string()).collect() };
     let dir = temp_dir("team");
-    let mut server = Proc::spawn(
+    let server = Proc::spawn(
         "server",
         &args(&[
             "server",
