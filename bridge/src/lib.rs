@@ -21,6 +21,8 @@
 //! - [`compress`], per-datagram zlib.
 //! - [`rcg`], game logs (`.rcg` v6 text, `ULG6`) and monitor show lines: typed records,
 //!   a decoder that reports bad lines and keeps going, byte-exact encoding.
+//! - [`rules`], rcssserver rules several sides apply alike (the coach's freeform
+//!   window).
 //! - [`check`], transcript-against-codec checking (for `lockerroom decode` and tests).
 //! - [`transcript`], the `<`/`>` transcript format of the fixtures.
 //! - [`connection`], the tokio UDP client (handshake, reply port, synch mode, reconnect).
@@ -38,6 +40,7 @@ mod lex;
 pub mod num;
 pub mod params;
 pub mod rcg;
+pub mod rules;
 pub mod see;
 pub mod server_msg;
 pub mod transcript;

@@ -102,32 +102,9 @@ pub struct RateLimit {
     pub per_cycles: u32,
 }
 
-/// rcssserver's coach freeform rule (`OnlineCoach::canSendFreeform` in `coach.cpp`):
-/// outside play_on the coach may always speak; during play_on only when the cycles since
-/// the last play_on start, `p`, satisfy `p > wait_period && p % wait_period < send_period`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FreeformWindow {
-    /// `freeform_send_period`, cycles (rcssserver default 20).
-    pub send_period: u32,
-    /// `freeform_wait_period`, cycles (rcssserver default 600).
-    pub wait_period: u32,
-}
-
-impl FreeformWindow {
-    /// rcssserver's defaults: 20 cycles in every 600.
-    pub const RCSS: FreeformWindow = FreeformWindow {
-        send_period: FREEFORM_SEND_PERIOD,
-        wait_period: FREEFORM_WAIT_PERIOD,
-    };
-
-    /// Whether the coach may speak `since_play_on` cycles after play_on started.
-    pub fn is_open(self, since_play_on: u32) -> bool {
-        match since_play_on.checked_rem(self.wait_period) {
-            None => true,
-            Some(r) => since_play_on > self.wait_period && r < self.send_period,
-        }
-    }
-}
+/// rcssserver's coach freeform rule, the one the server applies
+/// ([`bridge::rules::FreeformWindow`]).
+pub use bridge::rules::FreeformWindow;
 
 /// The limits that apply during play to one class of sender (players, or the coach).
 #[derive(Debug, Clone, PartialEq)]

@@ -110,18 +110,12 @@ impl FreeformGate {
         if !play_on {
             return Ok(());
         }
-        let wait = self.limits.wait_period;
-        let send = self.limits.send_period;
-        if wait == 0 || send == 0 {
-            return Err(Refusal::WhilePlayOn);
-        }
-        // rcssserver: p > wait && p % wait < send, with p from the last play_on start.
-        // Unknown start (a coach that joined during play): assume the worst, p = 0.
-        let p = time.saturating_sub(play_on_start.unwrap_or(time));
-        let rcss = p > wait && p % wait < send;
-        // The embedded server: the absolute clock.
-        let embedded = time >= wait && time % wait < send;
-        if rcss && embedded {
+        // The server's own rule, counted from the last play_on start.
+        let window = bridge::rules::FreeformWindow {
+            send_period: self.limits.send_period,
+            wait_period: self.limits.wait_period,
+        };
+        if window.send_period > 0 && window.is_open_at(time, play_on_start) {
             Ok(())
         } else {
             Err(Refusal::WhilePlayOn)

@@ -359,17 +359,7 @@ fn expect(tally: &Mutex<AdoptionTally>, version: &str) {
 
 /// Reads an agreement file, or a shipped agreement by name: (origin, text).
 pub fn read_agreement(path: &std::path::Path) -> Result<(String, String), CoachError> {
-    if !path.exists()
-        && let Some(name) = path.to_str()
-        && let Some(text) = config::shipped::shipped_text(name)
-    {
-        return Ok((config::shipped::shipped_origin(name), text.to_owned()));
-    }
-    let text = std::fs::read_to_string(path).map_err(|source| CoachError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    Ok((path.display().to_string(), text))
+    Ok(config::Agreement::read_source(path)?)
 }
 
 #[cfg(test)]

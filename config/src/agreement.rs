@@ -194,6 +194,46 @@ impl Agreement {
         }
     }
 
+    /// The text of an agreement named on a command line: the file at `path` if there is
+    /// one, else the shipped agreement of that name (`default`, `attacking`, ...).
+    /// Returns (origin, text); the origin names it in diagnostics. The one place where
+    /// "a file or a shipped name" is decided (player, coach, match, agreement check).
+    pub fn read_source(path: impl AsRef<Path>) -> Result<(String, String), AgreementErrors> {
+        let path = path.as_ref();
+        if !path.exists()
+            && let Some(name) = path.to_str()
+            && let Some(text) = crate::shipped::shipped_text(name)
+        {
+            return Ok((crate::shipped::shipped_origin(name), text.to_owned()));
+        }
+        let origin = path.display().to_string();
+        let problem = |why: String| {
+            AgreementErrors::one(Diagnostic {
+                origin: origin.clone(),
+                at: None,
+                field: FieldPath::root(),
+                problem: Problem::Io(why),
+                see_also: None,
+            })
+        };
+        if !path.exists() {
+            let names: Vec<&str> = crate::shipped::shipped().iter().map(|(n, _)| *n).collect();
+            return Err(problem(format!(
+                "no such file, and no shipped agreement of that name ({})",
+                names.join(", ")
+            )));
+        }
+        std::fs::read_to_string(path)
+            .map(|text| (origin.clone(), text))
+            .map_err(|e| problem(e.to_string()))
+    }
+
+    /// [`Agreement::read_source`], parsed and validated.
+    pub fn load_file_or_shipped(path: impl AsRef<Path>) -> Result<Agreement, AgreementErrors> {
+        let (origin, text) = Agreement::read_source(path)?;
+        Agreement::from_str(&text, &origin)
+    }
+
     /// Parses and validates TOML text; `origin` names it in diagnostics (a path, usually).
     #[allow(clippy::should_implement_trait)] // Two arguments: the origin is not optional.
     pub fn from_str(text: &str, origin: &str) -> Result<Agreement, AgreementErrors> {

@@ -107,13 +107,17 @@ fn push(args: PushArgs) -> Result<()> {
 
 /// Loads `file`, or the built-in agreement of that name when no such file exists.
 fn load(file: &Path) -> (String, Result<Agreement, AgreementErrors>) {
-    if !file.exists()
-        && let Some(name) = file.to_str()
-        && let Some(found) = Agreement::shipped(name)
-    {
-        return (format!("{name} (built in)"), found);
+    match Agreement::read_source(file) {
+        Ok((origin, text)) => {
+            let label = if file.exists() {
+                origin.clone()
+            } else {
+                format!("{} (built in)", file.display())
+            };
+            (label, Agreement::from_str(&text, &origin))
+        }
+        Err(e) => (file.display().to_string(), Err(e)),
     }
-    (file.display().to_string(), Agreement::load(file))
 }
 
 fn check(args: CheckArgs) -> Result<()> {

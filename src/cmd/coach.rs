@@ -168,16 +168,9 @@ pub fn load_agreement(path: Option<&Path>) -> Result<(Agreement, String)> {
             "default (built in)".to_owned(),
         ));
     };
-    if !p.exists()
-        && let Some(name) = p.to_str()
-        && let Some(found) = Agreement::shipped(name)
-    {
-        return found
-            .map(|a| (a, format!("{name} (built in)")))
-            .map_err(|e| anyhow!("{e}"));
-    }
-    let a = Agreement::load(p).map_err(|e| anyhow!("{e}"))?;
-    Ok((a, p.display().to_string()))
+    let (origin, text) = Agreement::read_source(p).map_err(|e| anyhow!("{e}"))?;
+    let a = Agreement::from_str(&text, &origin).map_err(|e| anyhow!("{e}"))?;
+    Ok((a, origin))
 }
 
 fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
@@ -309,10 +302,13 @@ mod tests {
     fn agreements_load_from_files_or_names() {
         let (a, origin) = load_agreement(Some(Path::new("attacking"))).unwrap();
         assert_eq!(a.version(), "attacking-v1");
-        assert!(origin.contains("built in"));
+        assert_eq!(origin, "config/agreements/attacking.toml");
         let err = load_agreement(Some(Path::new("/no/such.toml")))
             .unwrap_err()
             .to_string();
-        assert!(err.contains("/no/such.toml"), "{err}");
+        assert!(
+            err.contains("/no/such.toml") && err.contains("no shipped agreement"),
+            "{err}"
+        );
     }
 }

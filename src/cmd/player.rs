@@ -116,14 +116,7 @@ pub fn interception(
 pub fn load_agreement(path: Option<&PathBuf>) -> Result<Agreement> {
     match path {
         None => Ok(Agreement::default_shipped()),
-        Some(p) if !p.exists() => match Agreement::shipped(&p.to_string_lossy()) {
-            Some(r) => r.map_err(|e| anyhow!("{e}")),
-            None => bail!(
-                "agreement file {} does not exist (and is no shipped agreement)",
-                p.display()
-            ),
-        },
-        Some(p) => Agreement::load(p).map_err(|e| anyhow!("{e}")),
+        Some(p) => Agreement::load_file_or_shipped(p).map_err(|e| anyhow!("{e}")),
     }
 }
 

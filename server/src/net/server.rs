@@ -348,6 +348,8 @@ enum Incoming {
     Gone(usize),
     /// From the supervisor.
     Control(Control),
+    /// A well-known port's reader failed: the server stops.
+    Deaf(Port, String),
 }
 
 /// Is this socket error the sign of a dead peer on a connected UDP socket? Linux
@@ -395,12 +397,15 @@ fn spawn_reader(
                 }
                 Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
                 Err(e) => {
-                    // Anything else leaves this port deaf: say so loudly, and for a
-                    // client socket retire the client rather than serve it blind.
+                    // Anything else leaves this port deaf: say so loudly. A client's
+                    // socket retires its client rather than serve it blind; a deaf
+                    // well-known port stops the server, which cannot go on unheard.
                     tracing::error!(?port, "socket reader stops: {e}");
-                    if let Port::Client(i) = port {
-                        let _ = tx.send(Incoming::Gone(i)).await;
-                    }
+                    let m = match port {
+                        Port::Client(i) => Incoming::Gone(i),
+                        _ => Incoming::Deaf(port, e.to_string()),
+                    };
+                    let _ = tx.send(m).await;
                     return;
                 }
             }
@@ -420,6 +425,8 @@ struct Shell {
     send_errors: u64,
     /// Players being restarted: (team, unum, hold the cycle until).
     holds: Vec<(String, u8, Instant)>,
+    /// A well-known port went deaf: stop.
+    deaf: bool,
 }
 
 impl Shell {
@@ -511,6 +518,10 @@ impl Shell {
             Incoming::Control(Control::CoachDown { team }) => {
                 s.coach_down(&team);
             }
+            Incoming::Deaf(port, e) => {
+                tracing::error!(?port, "the server stops: its port cannot receive ({e})");
+                self.deaf = true;
+            }
         }
         self.flush(s);
     }
@@ -542,6 +553,7 @@ async fn drive<E: Engine>(
         queue_drops: Arc::new(AtomicU64::new(0)),
         send_errors: 0,
         holds: Vec::new(),
+        deaf: false,
     };
     for (k, s) in socks.into_iter().enumerate() {
         let pair = s
@@ -570,6 +582,9 @@ async fn drive<E: Engine>(
                     _ = tokio::time::sleep_until(until.into()) => {}
                     _ = &mut stop => break 'run,
                 }
+            }
+            if shell.deaf {
+                break 'run;
             }
             let adv = session.advance();
             clock.tick(session.engine().time());
@@ -644,6 +659,9 @@ async fn drive<E: Engine>(
         'rt: loop {
             tokio::select! {
                 _ = tick.tick() => {
+                    if shell.deaf {
+                        break 'rt;
+                    }
                     let adv = session.advance();
                     clock.tick(session.engine().time());
                     if adv == Advance::GameOver {

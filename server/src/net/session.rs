@@ -192,6 +192,10 @@ pub struct Session<E: Engine> {
     /// How long the front end holds the latest `(think)` back (rcssserver's
     /// `Stadium::doSendThink` sleeps).
     think_delay_ms: u64,
+    /// When play_on last started (rcssserver `Stadium::lastPlayOnStart`).
+    play_on_start: Option<u32>,
+    /// The play mode as of the last [`Session::flush_engine_events`].
+    last_mode: PlayMode,
     /// Thinks since the last 20 ms monitor pause.
     monitor_wait_count: u32,
     observer: Option<Box<dyn Observer<E>>>,
@@ -235,6 +239,8 @@ impl<E: Engine> Session<E> {
             game_over: false,
             thinks: 0,
             think_delay_ms: 0,
+            play_on_start: None,
+            last_mode: PlayMode::BeforeKickOff,
             monitor_wait_count: 0,
             observer: None,
             finished: false,
@@ -1222,9 +1228,12 @@ impl<E: Engine> Session<E> {
                     self.error(i, "said_too_long_message");
                     return;
                 }
-                let play_on = self.engine.play_mode() == PlayMode::PlayOn;
-                let time = self.engine.time();
-                if let Err(r) = self.clients[i].freeform.try_say(&limits, play_on, time) {
+                let since_play_on = (self.engine.play_mode() == PlayMode::PlayOn).then(|| {
+                    self.engine
+                        .time()
+                        .saturating_sub(self.play_on_start.unwrap_or(0))
+                });
+                if let Err(r) = self.clients[i].freeform.try_say(&limits, since_play_on) {
                     self.error(i, r.code());
                     return;
                 }
@@ -1275,6 +1284,13 @@ impl<E: Engine> Session<E> {
     // ---- engine events ----
 
     fn flush_engine_events(&mut self) {
+        // rcssserver's `Stadium::change_play_mode` notes the time play_on starts
+        // (`M_last_playon_start`), which the coach's freeform window counts from.
+        let mode = self.engine.play_mode();
+        if mode == PlayMode::PlayOn && self.last_mode != PlayMode::PlayOn {
+            self.play_on_start = Some(self.engine.time());
+        }
+        self.last_mode = mode;
         self.engine.drain_events(&mut self.engine_events);
         if self.engine_events.is_empty() {
             return;

@@ -1,11 +1,13 @@
 //! The online coach's freeform budget (rcssserver `coach.cpp`, `OnlineCoach::say`).
 //!
 //! Freeform messages are allowed outside `play_on` at any time, and during `play_on`
-//! only for `freeform_send_period` cycles after every `freeform_wait_period` cycles of
-//! waiting (cycles 600-619, 1200-1219, ... by default; the teams fixture shows a
-//! refusal at cycle 13); at most `say_coach_cnt_max` (128) of them in a game.
-//! The replies are `(error cannot_say_freeform_while_playon)` and
-//! `(error said_too_many_freeform_messages)`.
+//! only inside rcssserver's window ([`bridge::rules::FreeformWindow`]: more than
+//! `freeform_wait_period` cycles after play_on last started, for `freeform_send_period`
+//! cycles in every `freeform_wait_period`; the teams fixture shows a refusal at cycle
+//! 13); at most `say_coach_cnt_max` (128) of them in a game. The replies are
+//! `(error cannot_say_freeform_while_playon)` and `(error said_too_many_freeform_messages)`.
+
+use bridge::rules::FreeformWindow;
 
 /// Why a freeform message was refused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,11 +41,15 @@ pub struct Limits {
 }
 
 impl Budget {
-    /// May the coach say a freeform message now? Charges the budget when it may.
-    pub fn try_say(&mut self, limits: &Limits, play_on: bool, time: u32) -> Result<(), Refusal> {
-        if play_on {
-            let wait = limits.wait_period.max(1) as u32;
-            if time < wait || (time % wait) as i32 >= limits.send_period {
+    /// May the coach say a freeform message now, `since_play_on` cycles after play_on
+    /// last started (`None`: not in play_on)? Charges the budget when it may.
+    pub fn try_say(&mut self, limits: &Limits, since_play_on: Option<u32>) -> Result<(), Refusal> {
+        if let Some(p) = since_play_on {
+            let window = FreeformWindow {
+                send_period: u32::try_from(limits.send_period).unwrap_or(0),
+                wait_period: u32::try_from(limits.wait_period).unwrap_or(0),
+            };
+            if !window.is_open(p) {
                 return Err(Refusal::WhilePlayOn);
             }
         }
@@ -67,11 +73,12 @@ mod tests {
             max_count: 2,
         };
         let mut b = Budget::default();
-        assert_eq!(b.try_say(&l, true, 13), Err(Refusal::WhilePlayOn));
-        assert_eq!(b.try_say(&l, false, 13), Ok(()));
-        assert_eq!(b.try_say(&l, true, 620), Err(Refusal::WhilePlayOn));
-        assert_eq!(b.try_say(&l, true, 610), Ok(()));
-        assert_eq!(b.try_say(&l, false, 50), Err(Refusal::TooMany));
+        assert_eq!(b.try_say(&l, Some(13)), Err(Refusal::WhilePlayOn));
+        assert_eq!(b.try_say(&l, None), Ok(()));
+        assert_eq!(b.try_say(&l, Some(620)), Err(Refusal::WhilePlayOn));
+        assert_eq!(b.try_say(&l, Some(600)), Err(Refusal::WhilePlayOn));
+        assert_eq!(b.try_say(&l, Some(610)), Ok(()));
+        assert_eq!(b.try_say(&l, None), Err(Refusal::TooMany));
         assert_eq!(Refusal::TooMany.code(), "said_too_many_freeform_messages");
     }
 }
