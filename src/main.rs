@@ -56,6 +56,8 @@ enum Command {
     Replay(cmd::replay::Args),
     /// Layered learning: collect a layer's training data, train it, Table 3.
     Learn(cmd::learn::Args),
+    /// Experiments over many games: soak (memory, crashes and stalls).
+    Experiment(cmd::experiment::Args),
 }
 
 fn init_tracing(verbose: u8) {
@@ -94,5 +96,6 @@ fn main() -> Result<()> {
         Command::DiffServer(args) => cmd::diff_server::run(args),
         Command::Replay(args) => cmd::replay::run(args),
         Command::Learn(args) => cmd::learn::run(args),
+        Command::Experiment(args) => cmd::experiment::run(args),
     }
 }

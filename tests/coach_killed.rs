@@ -3,9 +3,10 @@
 //! charge by the next sync point: it publishes there, and an agreement pushed to it is
 //! adopted by the whole team at the half-time kick-off.
 //!
-//! rcssserver keeps a dead online coach's slot, so the restarted coach comes in on the
-//! trainer port (the server runs with `server::coach_w_referee=true`, and no other
-//! trainer is connected).
+//! The server retires the dead coach's client as rcssserver 19 does (its connected
+//! socket reports the peer gone: `Stadium::removeDisconnectedClients`), so the
+//! restarted coach gets the online-coach slot back. (The trainer port, with
+//! `server::coach_w_referee=true`, stays its fallback when the slot is still taken.)
 
 mod coach_harness;
 
@@ -48,13 +49,13 @@ fn a_restarted_coach_takes_over_by_the_next_sync_point() {
     // The match goes on without a coach: cycles advance and the players stay on A.
     g.restart_coach();
     let restarted_at = g.cycle();
-    // The dead coach still holds the online-coach slot: the new one comes in as trainer.
+    // The dead coach's slot was freed: the new one is the online coach again.
     let connected = g
         .coach
         .as_ref()
         .expect("coach")
         .expect_line("COACH CONNECTED", Duration::from_secs(60));
-    assert!(connected.contains("view=trainer"), "{connected}");
+    assert!(connected.contains("view=online_coach"), "{connected}");
     let (ok, out) = g.push("attacking", &["--at", "half-time"]);
     assert!(
         ok,

@@ -66,7 +66,11 @@ mod tests {
         assert!(!w.is_open(1220));
         // Counted from the last play_on start, not from the kick-off.
         assert!(w.is_open_at(1650, Some(1040)));
-        assert!(!w.is_open_at(650, Some(40)));
+        assert!(w.is_open_at(650, Some(40)));
+        assert!(
+            !w.is_open_at(639, Some(40)),
+            "600 cycles of play are not over yet"
+        );
         assert!(!w.is_open_at(700, None));
         let shut = FreeformWindow {
             send_period: 20,

@@ -337,25 +337,22 @@ mod tests {
     }
 
     #[test]
-    fn windows_follow_both_servers() {
+    fn windows_follow_the_server_s_rule() {
         let g = FreeformGate::new(FreeformLimits::default());
         // Outside play_on: always.
         assert_eq!(g.check(false, 13, None), Ok(()));
         // The teams fixture: refused at cycle 13 of play_on.
         assert_eq!(g.check(true, 13, Some(5)), Err(Refusal::WhilePlayOn));
-        // Play on since 0: rcssserver opens at p = 601..=619 (p > 600), the embedded
-        // server at 600..=619: both at 601..=619.
+        // Play on since 0: open at p = 601..=619 (p > 600), then 1200..=1219, ...
         assert_eq!(g.check(true, 600, Some(0)), Err(Refusal::WhilePlayOn));
         assert_eq!(g.check(true, 601, Some(0)), Ok(()));
         assert_eq!(g.check(true, 619, Some(0)), Ok(()));
         assert_eq!(g.check(true, 620, Some(0)), Err(Refusal::WhilePlayOn));
         assert_eq!(g.check(true, 1205, Some(0)), Ok(()));
-        // Play went on again at 500: rcssserver's window is at 1101..=1119, the embedded
-        // server's at 1200..=1219: no cycle is in both until they meet again.
+        // Counted from the last play_on start (500 here), not from the kick-off.
         assert_eq!(g.check(true, 610, Some(500)), Err(Refusal::WhilePlayOn));
-        assert_eq!(g.check(true, 1110, Some(500)), Err(Refusal::WhilePlayOn));
+        assert_eq!(g.check(true, 1110, Some(500)), Ok(()));
         assert_eq!(g.check(true, 1210, Some(500)), Err(Refusal::WhilePlayOn));
-        // Play went on at 600: both windows open at 1201..=1219 again.
         assert_eq!(g.check(true, 1210, Some(600)), Ok(()));
         assert_eq!(g.check(true, 1810, Some(0)), Ok(()));
         // Unknown start: never during play.

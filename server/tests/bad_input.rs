@@ -187,22 +187,32 @@ fn over_real_udp_a_stranger_gets_nothing_and_the_match_goes_on() {
         stranger.recv_from(&mut buf).is_err(),
         "strangers get no answer"
     );
+    // The player's own oversized datagram is refused too.
+    me.send_to(&[b'('; 9000], reply_port).unwrap();
     // The player still plays: think -> done -> sense_body.
     let mut thinks = 0;
+    let mut from_player = 2; // the init and the oversized datagram
     while thinks < 5 {
         let (n, _) = me.recv_from(&mut buf).unwrap();
         if &buf[..n] == b"(think)\0" {
             thinks += 1;
             me.send_to(b"(done)\0", reply_port).unwrap();
+            from_player += 1;
         }
     }
     let r = rt.block_on(server.stop());
-    // (The kernel may drop some of the 9 KB datagrams before they reach us.)
+    // The reply port is connected to the player, as rcssserver's `RemoteClient` is:
+    // the kernel hands the server nothing from anyone else, so none of the stranger's
+    // 100 datagrams was even read.
+    // (The last `(done)` may still be on its way when the server stops.)
     assert!(
-        r.stats.dropped_unknown_source > 0 && r.stats.dropped_oversized > 0,
-        "{:?}",
+        r.stats.received <= from_player && r.stats.received + 1 >= from_player,
+        "{} datagrams from the player, {:?}",
+        from_player,
         r.stats
     );
+    assert_eq!(r.stats.dropped_unknown_source, 0, "{:?}", r.stats);
+    assert_eq!(r.stats.dropped_oversized, 1, "{:?}", r.stats);
     assert!(r.thinks >= 5);
 }
 

@@ -258,6 +258,14 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     Ok(config)
 }
 
+/// One game as `lockerroom match` plays it, for other commands (the soak): the result,
+/// the ADOPTED lines and the FAULT/SUPERVISION lines.
+pub async fn play_game(args: &Args, seed: u64) -> Result<(MatchResult, Vec<String>, Vec<String>)> {
+    let left = side(&args.left_name, args.left.as_ref())?;
+    let right = side(&args.right_name, args.right.as_ref())?;
+    play_one(args, &left, &right, seed).await
+}
+
 /// One team's bus router, kept so a `cut-bus` fault can take it away and bring it
 /// back on the same endpoint.
 struct TeamRouter {

@@ -4,6 +4,7 @@ pub mod bus;
 pub mod coach;
 pub mod decode;
 pub mod diff_server;
+pub mod experiment;
 pub mod fault;
 pub mod learn;
 pub mod matchup;
