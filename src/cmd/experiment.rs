@@ -118,6 +118,11 @@ fn median(mut v: Vec<u64>) -> u64 {
     v.get(v.len() / 2).copied().unwrap_or(0)
 }
 
+/// One game's row: the children's peaks and this process's RSS.
+type Row = (Peaks, u64);
+/// Picks one measure out of a row.
+type Measure = fn(&Row) -> u64;
+
 /// The match command's arguments for one soak game.
 #[derive(Debug, Parser)]
 struct MatchLine {
@@ -168,7 +173,7 @@ fn soak(a: SoakArgs) -> Result<()> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let mut rows: Vec<(Peaks, u64)> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     let mut problems = Vec::new();
     for g in 0..a.games {
         let seed = a.seed + u64::from(g);
@@ -240,7 +245,7 @@ fn soak(a: SoakArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     let fifth = (rows.len() / 5).max(1);
-    let kinds: [(&str, fn(&(Peaks, u64)) -> u64); 3] = [
+    let kinds: [(&str, Measure); 3] = [
         ("player", |r| r.0.player),
         ("coach", |r| r.0.coach),
         ("match", |r| r.1),
