@@ -69,6 +69,11 @@ trap cleanup EXIT
 for h in S A1 A2; do
   ip netns add "$h"
   ip -n "$h" link set lo up
+  # A link whose carrier is gone takes its routes with it, as a pulled cable does to a
+  # host that notices: a connect across it then fails at once (ENETUNREACH) and is
+  # retried, instead of hanging ~3 s in ARP before EHOSTUNREACH.
+  ip netns exec "$h" sysctl -q -w net.ipv4.conf.all.ignore_routes_with_linkdown=1
+  ip netns exec "$h" sysctl -q -w net.ipv4.conf.default.ignore_routes_with_linkdown=1
 done
 link() { # link HOST_A IF_A ADDR_A HOST_B IF_B ADDR_B
   ip link add "$2" netns "$1" type veth peer name "$5" netns "$4"
@@ -83,11 +88,12 @@ link A1 a1-a2 10.0.3.1 A2 a2-a1 10.0.3.2
 on() { local h=$1; shift; ip netns exec "$h" "$@"; }
 
 # A router's zenoh settings: scouting off, a 1 s lease so a dead link is noticed within
-# the cut, and the quick reconnect the players use (bus/src/settings.rs).
+# the cut, and a reconnect tried every 50 ms (a router retries a peer router; the
+# players retry their local router every 100 ms, bus/src/settings.rs).
 cat >"$WORK/router.json5" <<'EOF'
 {
   scouting: { multicast: { enabled: false }, delay: 0 },
-  connect: { retry: { period_init_ms: 50, period_max_ms: 100, period_increase_factor: 2 } },
+  connect: { retry: { period_init_ms: 20, period_max_ms: 50, period_increase_factor: 2 } },
   transport: { link: { tx: { lease: 1000 } } },
 }
 EOF
