@@ -104,6 +104,10 @@ fn half_of_the_play_on_messages_arrive_at_q_one_half() {
         u64::from(MESSAGES) - received
     );
     let share = delivered as f64 / received as f64;
+    println!(
+        "q = 0.5: {delivered} of {received} delivered ({:.1}%)",
+        share * 100.0
+    );
     assert!(
         (0.45..=0.55).contains(&share),
         "{delivered} of {received} delivered at q = 0.5 ({:.1}%)",
