@@ -607,9 +607,21 @@ async fn idle_cycle(
 }
 
 /// Writes the transcript of a player's connection (`<`/`>` lines, like the fixtures).
+/// The file is written by a thread of its own, so a slow disk never holds up a cycle;
+/// dropping the recorder flushes and closes it.
 struct Recorder {
-    out: std::io::BufWriter<std::fs::File>,
+    tx: Option<std::sync::mpsc::Sender<String>>,
+    writer: Option<std::thread::JoinHandle<()>>,
     buf: Vec<u8>,
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        self.tx = None;
+        if let Some(w) = self.writer.take() {
+            let _ = w.join();
+        }
+    }
 }
 
 impl Recorder {
@@ -643,16 +655,34 @@ impl Recorder {
             "< 6000 0 {}",
             String::from_utf8_lossy(&reply.to_bytes())
         );
+        let (tx, rx) = std::sync::mpsc::channel::<String>();
+        let writer = std::thread::Builder::new()
+            .name("transcript".into())
+            .spawn(move || {
+                for line in rx {
+                    if writeln!(out, "{line}").is_err() {
+                        return;
+                    }
+                }
+                let _ = out.flush();
+            })
+            .map_err(|e| PlayerError::Record(path.to_owned(), e))?;
         Ok(Recorder {
-            out,
+            tx: Some(tx),
+            writer: Some(writer),
             buf: Vec::with_capacity(4096),
         })
     }
 
+    fn write(&mut self, line: String) {
+        if let Some(tx) = &self.tx {
+            let _ = tx.send(line);
+        }
+    }
+
     fn line(&mut self, dir: char, time: u32) {
-        use std::io::Write;
         let text = String::from_utf8_lossy(&self.buf).replace('\n', "\\n");
-        let _ = writeln!(self.out, "{dir} 6000 {time} {text}");
+        self.write(format!("{dir} 6000 {time} {text}"));
     }
 
     fn received(&mut self, msg: &ServerMessage, time: u32) {
@@ -662,16 +692,14 @@ impl Recorder {
     }
 
     fn decision(&mut self, label: &str, time: u32, me: Vec2, ball: Option<Vec2>) {
-        use std::io::Write;
         let label = if label.is_empty() { "-" } else { label };
         let ball = ball
             .map(|b| format!("{:.1} {:.1}", b.x, b.y))
             .unwrap_or_else(|| "? ?".into());
-        let _ = writeln!(
-            self.out,
+        self.write(format!(
             "# decision {time} {label} me {:.1} {:.1} ball {ball}",
             me.x, me.y
-        );
+        ));
     }
 
     fn sent(&mut self, cmds: &[bridge::PlayerCommand], time: u32) {

@@ -512,6 +512,9 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
     let mut tick = tokio::time::interval(Duration::from_millis(200));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
 
+    // State-file writes run on the blocking pool (see the tick below).
+    let written = std::sync::Arc::new(std::sync::Mutex::new(0u64));
+    let mut saves = 0u64;
     let result = loop {
         if game_over_at.is_some_and(|t| t.elapsed() > Duration::from_millis(1500)) {
             break Ok(true);
@@ -635,7 +638,20 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
                     let _ = b.receive_control(cycle);
                 }
                 if coach.dirty && let Some(p) = &opts.state_file {
-                    save_snapshot(p, &coach.core.snapshot(&coach.game));
+                    // The file is written off the loop, in order: a write never holds
+                    // up the coach's cycle.
+                    let (p, snap) = (p.clone(), coach.core.snapshot(&coach.game));
+                    saves += 1;
+                    let (seq, written) = (saves, written.clone());
+                    tokio::task::spawn_blocking(move || {
+                        // One writer at a time, and never an older snapshot over a
+                        // newer one.
+                        let mut last = written.lock().unwrap_or_else(|e| e.into_inner());
+                        if *last < seq {
+                            save_snapshot(&p, &snap);
+                            *last = seq;
+                        }
+                    });
                     coach.dirty = false;
                 }
             },
@@ -649,7 +665,10 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
     if let Some(p) = &opts.state_file
         && coach.first_cycle_seen
     {
+        // The last word, after any write still under way.
+        let mut last = written.lock().unwrap_or_else(|e| e.into_inner());
         save_snapshot(p, &coach.core.snapshot(&coach.game));
+        *last = u64::MAX;
     }
     if let Some(f) = feed.as_mut() {
         for t in f.drain() {
