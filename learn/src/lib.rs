@@ -13,12 +13,19 @@
 //!   is refused whole, with the file and the field.
 //! - [`l1`]: L1, ball interception: F1, O1, the shot scenario's seeded geometry, the
 //!   judge that labels trials from what the server reports, Table 3's tallies.
+//! - [`c45`]: C4.5 (Quinlan 1993, Release 8's continuous attributes): gain ratio with
+//!   the average-gain condition, MDL-corrected cuts, fractional cases for unknown
+//!   values, pessimistic pruning at CF 0.25 with subtree raising; leaf confidences;
+//!   stratified cross-validation.
+//! - [`arff`]: Weka's ARFF (dense), read and written, so J48 runs on the same data.
 //! - [`stats`]: proportions with Wilson 95% intervals, medians.
 //! - [`rng`]: the seeded generator.
 //!
 //! `learn` does no I/O but reading and writing its own files: no sockets, no clock. The
 //! scenarios that produce the data are run by the command line through the trainer.
 
+pub mod arff;
+pub mod c45;
 pub mod dataset;
 pub mod l1;
 pub mod layer;
