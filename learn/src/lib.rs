@@ -13,6 +13,11 @@
 //!   is refused whole, with the file and the field.
 //! - [`l1`]: L1, ball interception: F1, O1, the shot scenario's seeded geometry, the
 //!   judge that labels trials from what the server reports, Table 3's tallies.
+//! - [`l2`]: L2, pass evaluation: F2 (174 features of a candidate pass from the
+//!   passer's view), O2 in [-1, 1] from the tree's class and leaf confidence, the pass
+//!   scenario's seeded geometry and judge, Table 4's tallies and bins; h2 ([`l2::H2`]).
+//! - [`tree_model`]: versioned tree model files (flat node list, checksum), refused
+//!   whole with the file and the field when anything does not fit.
 //! - [`c45`]: C4.5 (Quinlan 1993, Release 8's continuous attributes): gain ratio with
 //!   the average-gain condition, MDL-corrected cuts, fractional cases for unknown
 //!   values, pessimistic pruning at CF 0.25 with subtree raising; leaf confidences;
@@ -28,11 +33,13 @@ pub mod arff;
 pub mod c45;
 pub mod dataset;
 pub mod l1;
+pub mod l2;
 pub mod layer;
 pub mod mlp;
 pub mod model;
 pub mod rng;
 pub mod stats;
+pub mod tree_model;
 
 /// This crate's version, written into datasets and models.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
