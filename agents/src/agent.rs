@@ -94,6 +94,9 @@ impl Agent {
         if let Some(run) = self.learned.as_mut() {
             learned_intercept(&self.world, run, &mut decision);
         }
+        if self.locker.current().doc().pass_evaluation == config::PassEvaluation::Learned {
+            learned_pass(&self.world, &mut decision);
+        }
         (decision, outgoing)
     }
 }
@@ -133,6 +136,48 @@ fn learned_intercept(w: &WorldState, run: &mut LearnedRun, d: &mut external::Dec
     }
     d.commands = cmds;
     d.label = "intercept-learned";
+}
+
+/// The shipped h2, loaded and checked once (it is compiled in; a failure is logged and
+/// the analytic choice stays).
+fn shipped_h2() -> Option<&'static learn::l2::H2> {
+    static H2: std::sync::OnceLock<Option<learn::l2::H2>> = std::sync::OnceLock::new();
+    H2.get_or_init(|| match learn::l2::H2::shipped() {
+        Ok(h) => Some(h),
+        Err(e) => {
+            tracing::error!(error = %e, "the shipped pass evaluation does not load");
+            None
+        }
+    })
+    .as_ref()
+}
+
+/// With the learned pass evaluation (`pass_evaluation = "learned"` in the agreement), a
+/// pass the external behaviour chose goes to h2's best receiver among the same
+/// candidates instead of `best_pass`'s: when to pass stays analytic, whom to pass to is
+/// L2's.
+fn learned_pass(w: &WorldState, d: &mut external::Decision) {
+    if d.label != "pass" {
+        return;
+    }
+    let Some(h2) = shipped_h2() else { return };
+    let Some((unum, o2)) = crate::skills::pass_eval::learned_choice(w, h2, None) else {
+        return;
+    };
+    if d.passed_to.is_some_and(|(u, _)| u == unum) {
+        d.label = "pass-learned";
+        return;
+    }
+    let o = crate::skills::Pass::to_player(unum).execute(w);
+    if let Some(body) = o.body()
+        && d.commands.replace_body(body).is_ok()
+    {
+        let aim = crate::skills::pass::lead_point(w, unum, 1.2)
+            .or_else(|| w.teammate(unum).map(|t| t.pos.value));
+        tracing::debug!(unum, o2, "learned pass");
+        d.passed_to = aim.map(|a| (unum, a));
+        d.label = "pass-learned";
+    }
 }
 
 fn point(v: Vec2) -> Point {

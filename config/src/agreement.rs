@@ -46,6 +46,26 @@ pub struct AgreementDoc {
     pub formations: Vec<Formation>,
     /// The set plays.
     pub set_plays: SetPlays,
+    /// How a player with the ball picks the receiver of a pass: `"analytic"` (the
+    /// default: the external behaviour's `best_pass`) or `"learned"` (L2's h2, the
+    /// shipped C4.5 tree, among the same candidates).
+    #[serde(default, skip_serializing_if = "PassEvaluation::is_default")]
+    pub pass_evaluation: PassEvaluation,
+}
+
+/// The pass evaluation the team agrees on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PassEvaluation {
+    #[default]
+    Analytic,
+    Learned,
+}
+
+impl PassEvaluation {
+    fn is_default(&self) -> bool {
+        *self == PassEvaluation::Analytic
+    }
 }
 
 impl AgreementDoc {

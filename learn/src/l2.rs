@@ -147,10 +147,10 @@ impl Default for PassParams {
             passer_x: (-20.0, -10.0),
             passer_y: (-8.0, 8.0),
             teammates: 3,
-            opponents: 4,
+            opponents: 6,
             dist: (5.0, 18.0),
-            angle: (-70.0, 70.0),
-            power: 100.0,
+            angle: (-40.0, 40.0),
+            power: 70.0,
             settle_cycles: 5,
             max_cycles: 40,
             decide_after: 2,
@@ -1145,7 +1145,7 @@ mod tests {
         assert_ne!(a, PassSetup::list(&p, 8, 1, 50));
         for s in &a {
             assert_eq!(s.teammates.len(), 3);
-            assert_eq!(s.opponents.len(), 4);
+            assert_eq!(s.opponents.len(), p.opponents as usize);
             assert!(s.random_pick < 3);
             for q in s.teammates.iter().chain(&s.opponents) {
                 let d = dist(*q, s.passer);

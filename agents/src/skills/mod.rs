@@ -29,6 +29,7 @@ pub mod kick;
 pub mod learned;
 pub mod neck;
 pub mod pass;
+pub mod pass_eval;
 pub mod shoot;
 pub mod tackle;
 

@@ -544,7 +544,7 @@ fn normalize(a: f64) -> f64 {
 
 /// The opponents a pass must get past, as [`path_margin`] takes them: each reaches one
 /// metre (its kickable area, about) and runs one metre a cycle.
-fn path_opponents(w: &WorldState) -> Vec<(Vec2, f64)> {
+pub fn path_opponents(w: &WorldState) -> Vec<(Vec2, f64)> {
     w.opponents()
         .filter(|o| o.confidence() > 0.2)
         .map(|o| (o.pos.value, 1.0))
@@ -570,7 +570,7 @@ fn path_margin(
 /// before the ball gets there (opponent speed one metre a cycle, plus its kickable
 /// reach, a cycle's reaction). The score prefers passes that gain ground toward their
 /// goal and reach a free receiver.
-fn best_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2, f64)> {
+pub fn best_pass(w: &WorldState, opponents: &[(Vec2, f64)]) -> Option<(u8, Vec2, f64)> {
     let me = w.me().pos;
     let my_x = w.to_ours(me).x;
     let offside_x = w.offside_line_ours();

@@ -7,10 +7,20 @@
 //!   paper's Table 3: collect, train one net per example count, test each and the
 //!   analytic interception on the same fresh shots, print the table and `TABLE3` lines.
 //!
+//! - `learn collect pass --trials N --out DIR`: L2's pass scenario (T2's random
+//!   receiver; receivers and opponents on h1), `DIR/pass.csv` + `.json`.
+//! - `learn train pass DIR --out MODEL`: C4.5 on the trials with F2.
+//! - `learn table4 [--trials 5000] [--seed S]`: the paper's Table 4 for the tree chooser,
+//!   then `TABLE4` lines for it, the random and the analytic chooser on the same trials.
+//! - `learn show pass [--model FILE]`: the tree, as J48 prints one.
+//! - `learn c45 FILE [--cv 10]`: C4.5 on an ARFF file or a pass dataset, cross-validated.
+//!
 //! The scenarios run on the embedded server (synch mode, as fast as it goes) unless
 //! `--host`/`--port` name an rcssserver (which must run in synch mode with
 //! `server::coach_w_referee=true`).
 
+pub mod l2cmd;
+pub mod pass;
 pub mod plot;
 pub mod scenario;
 
@@ -42,11 +52,13 @@ pub struct Args {
     pub action: Action,
 }
 
-/// The layers there are (L1 for now).
-#[derive(Debug, Clone, Copy, ValueEnum)]
+/// The layers there are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum LayerName {
     /// L1, ball interception.
     Interception,
+    /// L2, pass evaluation.
+    Pass,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -134,9 +146,12 @@ pub enum Action {
         /// The defender's behaviour (T1's random one by default).
         #[arg(long, value_enum, default_value = "random")]
         behaviour: BehaviourArg,
-        /// h1's model file, for `--behaviour learned`.
+        /// h1's model file, for `--behaviour learned` (L1) or the interceptors (L2).
         #[arg(long)]
         model: Option<PathBuf>,
+        /// L2: the receivers and opponents intercept analytically instead of with h1.
+        #[arg(long)]
+        analytic_interception: bool,
         #[command(flatten)]
         server: ServerArgs,
     },
@@ -155,6 +170,58 @@ pub enum Action {
         examples: Option<usize>,
         #[command(flatten)]
         method: MethodArgs,
+        /// L2: C4.5's pruning confidence level.
+        #[arg(long, default_value_t = 0.25)]
+        cf: f64,
+        /// L2: C4.5's fewest cases in two branches.
+        #[arg(long, default_value_t = 2.0)]
+        min_cases: f64,
+    },
+    /// The paper's Table 4: the tree chooser's success, failure and miss by confidence,
+    /// and the random and analytic choosers on the same trials.
+    Table4 {
+        #[arg(long, default_value_t = 5000)]
+        trials: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// h2's model file (default: the shipped `learn/models/pass.json`).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// h1's model file for the interceptors (default: the shipped one).
+        #[arg(long)]
+        h1: Option<PathBuf>,
+        /// The receivers and opponents intercept analytically instead of with h1.
+        #[arg(long)]
+        analytic_interception: bool,
+        #[command(flatten)]
+        server: ServerArgs,
+    },
+    /// Print a layer's model (L2: the tree, as J48 prints one).
+    Show {
+        layer: LayerName,
+        /// The model file (default: the shipped one).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// C4.5 (defaults: CF 0.25, 2 cases) on an ARFF file or a pass dataset: the tree's
+    /// size and stratified cross-validated accuracy.
+    C45 {
+        /// An .arff file, or a pass dataset (folder, .csv or .json).
+        file: PathBuf,
+        /// Folds (0 or 1: no cross-validation).
+        #[arg(long, default_value_t = 10)]
+        cv: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Write each fold's training and test cases as ARFF here (for J48).
+        #[arg(long)]
+        folds_out: Option<PathBuf>,
+        /// Write the whole table as ARFF.
+        #[arg(long)]
+        arff_out: Option<PathBuf>,
+        /// Print the whole-data tree.
+        #[arg(long)]
+        dump: bool,
     },
     /// The paper's Table 3: save % against training examples, learned and analytic.
     Table3 {
@@ -190,6 +257,71 @@ pub fn run(args: Args) -> Result<()> {
         .context("starting the runtime")?;
     match args.action {
         Action::Collect {
+            layer: LayerName::Pass,
+            trials,
+            out,
+            seed,
+            model,
+            analytic_interception,
+            server,
+            ..
+        } => {
+            let how = l2cmd::interceptor(analytic_interception, model.as_deref())?;
+            rt.block_on(l2cmd::collect(trials, &out, seed, how, &server))
+        }
+        Action::Train {
+            layer: LayerName::Pass,
+            dataset,
+            out,
+            cf,
+            min_cases,
+            ..
+        } => {
+            let method = learn::c45::C45Params {
+                cf,
+                min_cases,
+                ..learn::c45::C45Params::default()
+            };
+            method.check()?;
+            l2cmd::train(&dataset, &out, &method)
+        }
+        Action::Table4 {
+            trials,
+            seed,
+            model,
+            h1,
+            analytic_interception,
+            server,
+        } => {
+            if trials == 0 {
+                bail!("--trials: at least 1");
+            }
+            let how = l2cmd::interceptor(analytic_interception, h1.as_deref())?;
+            rt.block_on(l2cmd::table4(trials, seed, model.as_deref(), how, &server))
+        }
+        Action::Show { layer, model } => match layer {
+            LayerName::Pass => l2cmd::show(model.as_deref()),
+            LayerName::Interception => {
+                let h: Hypothesis<Interception> = match model {
+                    Some(p) => Hypothesis::load(&p)?,
+                    None => Hypothesis::from_json(
+                        learn::l1::SHIPPED_MODEL,
+                        learn::l1::SHIPPED_MODEL_PATH,
+                    )?,
+                };
+                println!("{}", h.model().to_json());
+                Ok(())
+            }
+        },
+        Action::C45 {
+            file,
+            cv,
+            seed,
+            folds_out,
+            arff_out,
+            dump,
+        } => l2cmd::c45(&file, cv, seed, folds_out.as_ref(), arff_out.as_ref(), dump),
+        Action::Collect {
             layer: LayerName::Interception,
             trials,
             out,
@@ -197,6 +329,7 @@ pub fn run(args: Args) -> Result<()> {
             behaviour,
             model,
             server,
+            ..
         } => {
             let policy = policy(behaviour, model.as_deref())?;
             rt.block_on(collect(trials, &out, seed, policy, &server))
@@ -208,6 +341,7 @@ pub fn run(args: Args) -> Result<()> {
             seed,
             examples,
             method,
+            ..
         } => train(&dataset, &out, seed, examples, &method.params()?),
         Action::Table3 {
             examples,
@@ -249,7 +383,7 @@ fn policy(b: BehaviourArg, model: Option<&Path>) -> Result<Policy> {
     })
 }
 
-fn target(s: &ServerArgs, seed: u64) -> Result<Target> {
+pub(crate) fn target(s: &ServerArgs, seed: u64) -> Result<Target> {
     Ok(match &s.host {
         None => Target::Embedded { seed },
         Some(h) => {
@@ -266,7 +400,7 @@ fn target(s: &ServerArgs, seed: u64) -> Result<Target> {
     })
 }
 
-fn bar(len: u64, what: &str) -> ProgressBar {
+pub(crate) fn bar(len: u64, what: &str) -> ProgressBar {
     let b = ProgressBar::new(len);
     b.set_style(
         ProgressStyle::with_template("{msg:>22} [{elapsed_precise}] {bar:30} {pos}/{len} ({eta})")

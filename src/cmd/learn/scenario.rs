@@ -38,7 +38,7 @@ const MOVING_MARGIN: f64 = 0.5;
 
 pub const DEFENDER: &str = "Defender";
 pub const SHOOTER: &str = "Shooter";
-const VERSION: u32 = 19;
+pub(crate) const VERSION: u32 = 19;
 
 /// What the defender does.
 #[derive(Clone)]
@@ -117,7 +117,7 @@ pub fn embedded_params() -> bridge::params::ServerParams {
     }
 }
 
-async fn until_think(
+pub(crate) async fn until_think(
     conn: &mut Connection,
     who: &str,
     mut f: impl FnMut(&ServerMessage),
@@ -142,7 +142,7 @@ async fn until_think(
 
 /// Keeps the hash of the server_param message (the dataset records which server
 /// parameters made it).
-fn note_params(hash: &mut String, m: &ServerMessage) {
+pub(crate) fn note_params(hash: &mut String, m: &ServerMessage) {
     if let ServerMessage::ServerParam(_) = m {
         let mut buf = Vec::new();
         m.encode(&mut buf);
