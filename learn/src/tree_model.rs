@@ -27,6 +27,8 @@ use crate::dataset::sha256_hex;
 
 pub const FORMAT: &str = "lockerroom-tree";
 pub const VERSION: u32 = 1;
+/// The deepest tree a file may hold (C4.5 on thousands of cases grows a few dozen).
+pub const MAX_DEPTH: usize = 1000;
 
 /// Where a tree came from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -105,6 +107,8 @@ pub fn check_tree(t: &Tree) -> Result<(), (String, String)> {
     }
     let mut reached = vec![false; t.nodes.len()];
     reached[0] = true;
+    // Depth bounds the recursion of the walks over a tree (a loaded file is not trusted).
+    let mut depth = vec![0usize; t.nodes.len()];
     let frac = |v: &[f64]| {
         v.iter()
             .all(|x| x.is_finite() && (0.0..=1.0 + 1e-9).contains(x))
@@ -173,6 +177,10 @@ pub fn check_tree(t: &Tree) -> Result<(), (String, String)> {
                         return Err((f("children"), format!("node {c} has two parents")));
                     }
                     reached[c] = true;
+                    depth[c] = depth[i] + 1;
+                    if depth[c] > MAX_DEPTH {
+                        return Err((f("children"), format!("deeper than {MAX_DEPTH} levels")));
+                    }
                 }
             }
         }
