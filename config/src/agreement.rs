@@ -49,7 +49,9 @@ pub struct AgreementDoc {
     /// How a player with the ball picks the receiver of a pass: `"analytic"` (the
     /// default: the external behaviour's `best_pass`) or `"learned"` (L2's h2, the
     /// shipped C4.5 tree, among the same candidates).
-    #[serde(default, skip_serializing_if = "PassEvaluation::is_default")]
+    // Always serialized: the bus carries agreements as bincode, which has no optional
+    // fields; the canonical TOML leaves the default out (see `canonical_toml`).
+    #[serde(default)]
     pub pass_evaluation: PassEvaluation,
 }
 
@@ -135,7 +137,14 @@ impl AgreementDoc {
 
     /// The canonical TOML text, the input of the content hash.
     pub fn canonical_toml(&self) -> Result<String, toml::ser::Error> {
-        toml::to_string(self)
+        let text = toml::to_string(self)?;
+        // An agreement that keeps the default pass evaluation has the canonical form, and
+        // so the hash, it had before the field existed.
+        Ok(if self.pass_evaluation.is_default() {
+            text.replacen("pass_evaluation = \"analytic\"\n", "", 1)
+        } else {
+            text
+        })
     }
 }
 

@@ -33,3 +33,15 @@ fn another_word_is_refused_with_its_line() {
     assert!(e.contains("bad.toml:1"), "{e}");
     assert!(e.contains("psychic") || e.contains("variant"), "{e}");
 }
+
+#[test]
+fn the_canonical_form_names_only_a_chosen_evaluation() {
+    let a = Agreement::from_str(MINIMAL, "minimal.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(!a.canonical_toml().contains("pass_evaluation"));
+    let text = format!("pass_evaluation = \"learned\"\n{MINIMAL}");
+    let b = Agreement::from_str(&text, "learned.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(b.canonical_toml().contains("pass_evaluation = \"learned\""));
+    // The canonical form reads back as the same agreement.
+    let c = Agreement::from_str(&b.canonical_toml(), "canonical.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(c.hash(), b.hash());
+}
