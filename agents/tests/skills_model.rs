@@ -19,6 +19,10 @@ use bridge::types::{PlayMode, RefereeMsg, Side, ViewWidth};
 mod common;
 use common::world;
 
+// L2's learned pass evaluation, in this binary to keep CI's link count.
+#[path = "skills/pass_eval.rs"]
+mod pass_eval;
+
 fn with_ball(mut w: WorldState, pos: Vec2, vel: Vec2) -> WorldState {
     w.set_ball(Some(BallState::new(pos, vel)));
     w.update_before_decision();

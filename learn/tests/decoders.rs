@@ -9,6 +9,10 @@ use learn::model::{Model, Provenance};
 use learn::rng::Rng;
 use proptest::prelude::*;
 
+// The ARFF reader and the tree model files (L2), in this binary to keep CI's link count.
+#[path = "decoders/l2.rs"]
+mod l2;
+
 fn model(seed: u64) -> Model {
     let mut rng = Rng::new(seed);
     Model {

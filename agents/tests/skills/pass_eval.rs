@@ -8,8 +8,7 @@ use agents::world::{BallState, PlayerState, Team, WorldState};
 use bridge::types::Side;
 use learn::l2::H2;
 
-mod common;
-use common::world;
+use crate::common::world;
 
 /// Me with the ball at `me` (our frame), two teammates 12 m ahead, one at +y and one at
 /// -y, and an opponent in the lane to the one at `blocked_y`.

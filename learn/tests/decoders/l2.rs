@@ -1,4 +1,4 @@
-//! The ARFF reader and the tree model loader never panic, whatever the bytes, and what
+//! (L2) The ARFF reader and the tree model loader never panic, whatever the bytes, and what
 //! they accept they accept whole; a loaded tree classifies any values without panicking.
 
 use std::path::Path;
