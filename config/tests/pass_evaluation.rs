@@ -42,6 +42,7 @@ fn the_canonical_form_names_only_a_chosen_evaluation() {
     let b = Agreement::from_str(&text, "learned.toml").unwrap_or_else(|e| panic!("{e}"));
     assert!(b.canonical_toml().contains("pass_evaluation = \"learned\""));
     // The canonical form reads back as the same agreement.
-    let c = Agreement::from_str(&b.canonical_toml(), "canonical.toml").unwrap_or_else(|e| panic!("{e}"));
+    let c = Agreement::from_str(&b.canonical_toml(), "canonical.toml")
+        .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(c.hash(), b.hash());
 }
