@@ -7,8 +7,10 @@
 //! - T_i, the training-set generator: the layer's [`Layer::Example`] records (from a
 //!   scenario the command line runs) and [`Layer::training_set`], which picks the
 //!   examples to learn from.
-//! - M_i, the method: [`crate::mlp::MlpParams`] (a C4.5 tree and TPOT-RL for L2/L3
-//!   come later as other methods).
+//! - M_i, the method: [`crate::mlp::MlpParams`] here. L2's method is C4.5
+//!   ([`crate::c45::C45Params`]), and its h2 is [`crate::l2::H2`] over a tree model
+//!   ([`crate::tree_model`]) rather than a [`Hypothesis`], which holds a net; TPOT-RL
+//!   for L3 comes later.
 //! - h_i, the trained hypothesis: a [`Hypothesis`], usable by players as a behaviour and
 //!   by the next layer as its training behaviour, its features, or its action filter.
 
