@@ -169,10 +169,27 @@ pub fn fit(d: &Dataset, trials: &[PassTrial], method: &C45Params) -> Result<Tree
     })
 }
 
-/// `learn train pass`.
-pub fn train(dir: &Path, out: &Path, method: &C45Params) -> Result<()> {
+/// `learn train pass` (on the trials up to the `examples`-th with F2, when given).
+pub fn train(dir: &Path, out: &Path, method: &C45Params, examples: Option<usize>) -> Result<()> {
     let started = Instant::now();
-    let (d, _, trials) = read_pass_dataset(dir)?;
+    let (d, _, mut trials) = read_pass_dataset(dir)?;
+    if let Some(k) = examples {
+        let mut n = 0;
+        let end = trials
+            .iter()
+            .position(|t| {
+                n += usize::from(t.features.is_some());
+                n >= k
+            })
+            .map(|i| i + 1);
+        match end {
+            Some(e) if k > 0 => trials.truncate(e),
+            _ => bail!(
+                "{}: {n} training examples, fewer than --examples {k}",
+                dir.display()
+            ),
+        }
+    }
     let model = fit(&d, &trials, method)?;
     // Loads back as h2, or it is not written.
     let h = H2::from_model(model)?;

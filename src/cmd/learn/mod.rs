@@ -170,12 +170,12 @@ pub enum Action {
         examples: Option<usize>,
         #[command(flatten)]
         method: MethodArgs,
-        /// L2: C4.5's pruning confidence level.
-        #[arg(long, default_value_t = 0.25)]
-        cf: f64,
-        /// L2: C4.5's fewest cases in two branches.
-        #[arg(long, default_value_t = 2.0)]
-        min_cases: f64,
+        /// L2: C4.5's pruning confidence level (default 0.25).
+        #[arg(long)]
+        cf: Option<f64>,
+        /// L2: C4.5's fewest cases in two branches (default 2).
+        #[arg(long)]
+        min_cases: Option<f64>,
     },
     /// The paper's Table 4: the tree chooser's success, failure and miss by confidence,
     /// and the random and analytic choosers on the same trials.
@@ -264,8 +264,14 @@ pub fn run(args: Args) -> Result<()> {
             model,
             analytic_interception,
             server,
-            ..
+            behaviour,
         } => {
+            if !matches!(behaviour, BehaviourArg::Random) {
+                bail!(
+                    "--behaviour is L1's defender; the pass scenario's interceptors use h1 \
+                     (or --analytic-interception)"
+                );
+            }
             let how = l2cmd::interceptor(analytic_interception, model.as_deref())?;
             rt.block_on(l2cmd::collect(trials, &out, seed, how, &server))
         }
@@ -275,15 +281,17 @@ pub fn run(args: Args) -> Result<()> {
             out,
             cf,
             min_cases,
+            examples,
             ..
         } => {
+            let d = learn::c45::C45Params::default();
             let method = learn::c45::C45Params {
-                cf,
-                min_cases,
-                ..learn::c45::C45Params::default()
+                cf: cf.unwrap_or(d.cf),
+                min_cases: min_cases.unwrap_or(d.min_cases),
+                ..d
             };
             method.check()?;
-            l2cmd::train(&dataset, &out, &method)
+            l2cmd::train(&dataset, &out, &method, examples)
         }
         Action::Table4 {
             trials,
@@ -329,8 +337,11 @@ pub fn run(args: Args) -> Result<()> {
             behaviour,
             model,
             server,
-            ..
+            analytic_interception,
         } => {
+            if analytic_interception {
+                bail!("--analytic-interception is L2's; L1's defender takes --behaviour analytic");
+            }
             let policy = policy(behaviour, model.as_deref())?;
             rt.block_on(collect(trials, &out, seed, policy, &server))
         }
@@ -341,8 +352,14 @@ pub fn run(args: Args) -> Result<()> {
             seed,
             examples,
             method,
-            ..
-        } => train(&dataset, &out, seed, examples, &method.params()?),
+            cf,
+            min_cases,
+        } => {
+            if cf.is_some() || min_cases.is_some() {
+                bail!("--cf and --min-cases are C4.5's (learn train pass); L1 trains a net");
+            }
+            train(&dataset, &out, seed, examples, &method.params()?)
+        }
         Action::Table3 {
             examples,
             test_shots,
