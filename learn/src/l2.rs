@@ -619,31 +619,55 @@ pub fn f2(view: &PassView, receiver: usize, power: f64, out: &mut [f64; N_FEATUR
     base += 7 * OPP_SLOTS;
     nearest(mates, |x| x.dist_r, MATE_SLOTS, &mut out[base..]);
     base += 7 * MATE_SLOTS;
-    let count =
-        |rels: &[Rel], f: &dyn Fn(&Rel) -> bool| rels.iter().filter(|x| f(x)).count() as f64;
-    for (k, rad) in RADII.iter().enumerate() {
-        out[base + k] = count(opp, &|x| x.dist_r <= *rad);
-        out[base + 8 + k] = count(mates, &|x| x.dist_r <= *rad);
-        out[base + 16 + k] = count(opp, &|x| x.dist_p <= *rad);
+    // The counts, in one pass over the players (the feature bench's hot loop): radii
+    // around the receiver (opponents, teammates) and the passer, the cones along the
+    // pass (to the receiver, to 5 m beyond), in front of the receiver, the lanes, the
+    // teammates' cones.
+    let counts = &mut out[base..base + 62];
+    counts.fill(0.0);
+    for x in opp {
+        for (k, rad) in RADII.iter().enumerate() {
+            if x.dist_r <= *rad {
+                counts[k] += 1.0;
+            }
+            if x.dist_p <= *rad {
+                counts[16 + k] += 1.0;
+            }
+        }
+        let a = x.ang_p.abs();
+        for (k, c) in CONES.iter().enumerate() {
+            if a <= *c && x.dist_p <= d {
+                counts[24 + k] += 1.0;
+            }
+            if a <= *c && x.dist_p <= d + 5.0 {
+                counts[34 + k] += 1.0;
+            }
+        }
+        for (k, c) in FRONT.iter().enumerate() {
+            if x.ang_r <= *c && x.dist_r <= d {
+                counts[44 + k] += 1.0;
+            }
+        }
+        let inside = (0.0..=1.0).contains(&x.along);
+        for (k, w) in LANES.iter().enumerate() {
+            if inside && x.lane <= *w {
+                counts[50 + k] += 1.0;
+            }
+        }
     }
-    base += 24;
-    for (k, a) in CONES.iter().enumerate() {
-        out[base + k] = count(opp, &|x| x.ang_p.abs() <= *a && x.dist_p <= d);
-        out[base + 10 + k] = count(opp, &|x| x.ang_p.abs() <= *a && x.dist_p <= d + 5.0);
+    for x in mates {
+        for (k, rad) in RADII.iter().enumerate() {
+            if x.dist_r <= *rad {
+                counts[8 + k] += 1.0;
+            }
+        }
+        for (k, c) in MATE_CONES.iter().enumerate() {
+            if x.ang_p.abs() <= *c && x.dist_p <= d + 5.0 {
+                counts[58 + k] += 1.0;
+            }
+        }
     }
-    base += 20;
-    for (k, a) in FRONT.iter().enumerate() {
-        out[base + k] = count(opp, &|x| x.ang_r <= *a && x.dist_r <= d);
-    }
-    base += FRONT.len();
-    for (k, w) in LANES.iter().enumerate() {
-        out[base + k] = count(opp, &|x| x.lane <= *w && (0.0..=1.0).contains(&x.along));
-    }
-    base += LANES.len();
-    for (k, a) in MATE_CONES.iter().enumerate() {
-        out[base + k] = count(mates, &|x| x.ang_p.abs() <= *a && x.dist_p <= d + 5.0);
-    }
-    base += MATE_CONES.len();
+    base += 24 + 2 * CONES.len() + FRONT.len() + LANES.len() + MATE_CONES.len();
     out[base] = n_opp as f64;
     out[base + 1] = view.teammates.len() as f64;
     // The ball's path, cycle by cycle, to the receiver.
