@@ -78,7 +78,21 @@ fn init_tracing(verbose: u8) {
         .try_init();
 }
 
+/// glibc gives each new thread its own malloc arena, up to 8 per core, and keeps what
+/// each arena ever held: a `match` (a server thread per game, tokio and zenoh worker
+/// pools) grew from 25 MB to 77 MB over 96 soak games with the default, and to 38 MB
+/// with two arenas (`experiment soak --games 200 --half-time 100`; README). Two arenas
+/// are plenty for processes that mostly wait on sockets.
+fn limit_malloc_arenas() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets an allocator parameter; called before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 2);
+    }
+}
+
 fn main() -> Result<()> {
+    limit_malloc_arenas();
     let cli = Cli::parse();
     init_tracing(cli.verbose);
     match cli.command {
