@@ -71,8 +71,9 @@ struct RunArgs {
     #[arg(long, default_value_t = 19, value_parser = clap::value_parser!(u32).range(15..=19))]
     version: u32,
     /// How formation switches travel: bus, or server (rcssserver freeform, rule-compliant).
-    #[arg(long, default_value = "bus")]
-    comms: String,
+    /// (`none` is refused: a coach must reach its team somehow.)
+    #[arg(long, value_enum, default_value = "bus")]
+    comms: super::player::CommsMode,
     /// A state file: a restarted coach resumes from it.
     #[arg(long)]
     state: Option<PathBuf>,
@@ -187,10 +188,12 @@ async fn coach_main(a: RunArgs) -> Result<()> {
         .clone()
         .ok_or_else(|| anyhow!("--team is required"))?;
     let (agreement, origin) = load_agreement(a.agreement.as_deref())?;
-    let switches = match a.comms.as_str() {
-        "bus" => SwitchChannel::Bus,
-        "server" => SwitchChannel::Server,
-        other => bail!("--comms must be bus or server, not `{other}`"),
+    let switches = match a.comms {
+        super::player::CommsMode::Bus => SwitchChannel::Bus,
+        super::player::CommsMode::Server => SwitchChannel::Server,
+        super::player::CommsMode::None => {
+            bail!("--comms none leaves the coach no way to reach its team: use bus or server")
+        }
     };
     let bus = if a.bus.enabled() {
         let key = a
