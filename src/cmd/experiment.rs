@@ -5,8 +5,8 @@
 //!   22 players, two coaches). While each plays, the peak resident memory (`VmHWM`) of
 //!   every child process is sampled from `/proc`; after it, this process's own
 //!   resident memory (the server and the routers live here). One CSV row per game as it
-//!   ends; at the end a line per process kind comparing the first and the last fifth
-//!   of the games (flat means the last median within 5% of the first), and every crash
+//!   ends; at the end a line per process kind comparing the first and the last 50 games
+//!   (a quarter of fewer; flat means the last median within 5% of the first), and every crash
 //!   (a restart) or stall (a cycle over 1 s) is listed.
 
 use std::io::Write;
@@ -244,7 +244,8 @@ fn soak(a: SoakArgs) -> Result<()> {
         bar.set_message(format!("player peak {} kB, match {own} kB", peaks.player));
     }
     bar.finish_and_clear();
-    let fifth = (rows.len() / 5).max(1);
+    // The measure: the first and the last 50 games (a quarter of fewer games).
+    let window = (rows.len() / 4).clamp(1, 50);
     let kinds: [(&str, Measure); 3] = [
         ("player", |r| r.0.player),
         ("coach", |r| r.0.coach),
@@ -252,8 +253,8 @@ fn soak(a: SoakArgs) -> Result<()> {
     ];
     let mut flat = true;
     for (kind, f) in kinds {
-        let first = median(rows.iter().take(fifth).map(f).collect());
-        let last = median(rows.iter().rev().take(fifth).map(f).collect());
+        let first = median(rows.iter().take(window).map(f).collect());
+        let last = median(rows.iter().rev().take(window).map(f).collect());
         let ratio = if first == 0 {
             0.0
         } else {
@@ -261,7 +262,7 @@ fn soak(a: SoakArgs) -> Result<()> {
         };
         flat &= (0.95..=1.05).contains(&ratio);
         println!(
-            "SOAK kind={kind} games={} first_median_kb={first} last_median_kb={last} ratio={ratio:.3}",
+            "SOAK kind={kind} games={} window={window} first_median_kb={first} last_median_kb={last} ratio={ratio:.3}",
             rows.len()
         );
     }
