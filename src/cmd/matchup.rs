@@ -1,7 +1,7 @@
 //! `lockerroom match`: a whole match on the embedded server.
 //!
 //! It starts the embedded rcssserver-compatible server in synch mode (in this process),
-//! a zenoh router for the two teams' buses, and 22 player processes (the goalie first,
+//! a zenoh router for each team's bus, and 22 player processes (the goalie first,
 //! left team then right team); shows progress; prints the result line
 //! `RESULT left=NAME right=NAME score=L-R cycles=N`; and writes the logs to `./logs/`.
 //! `--games N` plays N games with consecutive seeds and prints a summary table.
@@ -10,6 +10,10 @@
 //! pushes B to the left coach during the first half, so the team adopts it at the
 //! second-half kick-off, and one `ADOPTED team=NAME agreement=VERSION players=K/11
 //! by_cycle=N` line per team and agreement follows the result line.
+//! The players and coaches are supervised (`supervise::Team`): one that dies is
+//! restarted and the server told at once (`server::net::Control`). `--fault SPEC`
+//! injects kills, bus cuts and UDP floods on the server's time line (`fault`), reported
+//! in `FAULT` and `SUPERVISION` lines after the result.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
