@@ -47,9 +47,9 @@ pub const HEAR_MAX: u32 = 1;
 /// rcssserver `audio_cut_dist`: players farther than 50 m from the speaker don't hear it.
 pub const AUDIO_CUT_DIST: f64 = 50.0;
 /// rcssserver `freeform_send_period`: the coach may speak freely for 20 cycles ...
-pub const FREEFORM_SEND_PERIOD: u32 = 20;
+pub const FREEFORM_SEND_PERIOD: u32 = FreeformWindow::RCSS.send_period;
 /// rcssserver `freeform_wait_period`: ... in every 600 cycles of play_on.
-pub const FREEFORM_WAIT_PERIOD: u32 = 600;
+pub const FREEFORM_WAIT_PERIOD: u32 = FreeformWindow::RCSS.wait_period;
 /// The most messages a receiver holds in its latency queue.
 pub const MAX_PENDING: usize = 4096;
 
