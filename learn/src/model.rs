@@ -107,6 +107,60 @@ impl fmt::Display for ModelError {
     }
 }
 
+/// A model file's text, for `load`: an I/O error is named by the path. Returns
+/// (origin, text).
+pub(crate) fn read_file(path: &Path) -> Result<(String, String), ModelError> {
+    let origin = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((origin, text)),
+        Err(e) => Err(ModelError {
+            origin,
+            line: None,
+            field: None,
+            problem: e.to_string(),
+        }),
+    }
+}
+
+/// Parses a model file's JSON and checks its `format` and `version` first, so a newer
+/// or a foreign file says so rather than "unknown field". Shared by every model kind
+/// (the net's [`FORMAT`], the tree's `tree_model::FORMAT`).
+pub(crate) fn read_header(
+    text: &str,
+    origin: &str,
+    format: &str,
+    version: u32,
+) -> Result<serde_json::Value, ModelError> {
+    let fail = |field: &str, problem: String| ModelError {
+        origin: origin.to_owned(),
+        line: None,
+        field: Some(field.to_owned()),
+        problem,
+    };
+    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| ModelError {
+        origin: origin.to_owned(),
+        line: Some(e.line()),
+        field: None,
+        problem: format!("column {}: {e}", e.column()),
+    })?;
+    match value.get("format").and_then(|v| v.as_str()) {
+        Some(f) if f == format => {}
+        Some(other) => return Err(fail("format", format!("{other:?}, expected {format:?}"))),
+        None => return Err(fail("format", format!("missing (not a {format} file)"))),
+    }
+    match value.get("version").and_then(|v| v.as_u64()) {
+        Some(v) if v == u64::from(version) => {}
+        Some(v) => {
+            return Err(fail(
+                "version",
+                format!("{v} (this build reads version {version})"),
+            ));
+        }
+        None => return Err(fail("version", "missing or not a whole number".into())),
+    }
+    Ok(value)
+}
+
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|r| m.row(r).iter().copied().collect())
@@ -157,13 +211,7 @@ impl Model {
 
     /// Reads and checks a model file for `expect`'s layer.
     pub fn load(path: &Path, expect: Expect<'_>) -> Result<Model, ModelError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError {
-            origin: origin.clone(),
-            line: None,
-            field: None,
-            problem: e.to_string(),
-        })?;
+        let (origin, text) = read_file(path)?;
         Model::from_json(&text, &origin, expect)
     }
 
@@ -175,28 +223,7 @@ impl Model {
             field: Some(field.to_owned()),
             problem,
         };
-        // The version first, so a newer file says so rather than "unknown field".
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| ModelError {
-            origin: origin.to_owned(),
-            line: Some(e.line()),
-            field: None,
-            problem: format!("column {}: {e}", e.column()),
-        })?;
-        match value.get("format").and_then(|v| v.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => return Err(fail("format", format!("{other:?}, expected {FORMAT:?}"))),
-            None => return Err(fail("format", format!("missing (not a {FORMAT} file)"))),
-        }
-        match value.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == u64::from(VERSION) => {}
-            Some(v) => {
-                return Err(fail(
-                    "version",
-                    format!("{v} (this build reads version {VERSION})"),
-                ));
-            }
-            None => return Err(fail("version", "missing or not a whole number".into())),
-        }
+        let value = read_header(text, origin, FORMAT, VERSION)?;
         let doc: ModelDoc =
             serde_json::from_value(value).map_err(|e| fail("(document)", e.to_string()))?;
         if doc.layer != expect.layer {

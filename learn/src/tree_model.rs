@@ -17,7 +17,6 @@
 //! [0, 1]), and the checksum over the tree (a hand-edited threshold is caught). A file
 //! that fails is an error naming the file and the field; it is never half-loaded.
 
-use std::fmt;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -70,27 +69,8 @@ pub struct TreeExpect<'a> {
     pub classes: &'a [&'a str],
 }
 
-/// Why a tree model was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub struct TreeModelError {
-    pub origin: String,
-    pub line: Option<usize>,
-    pub field: Option<String>,
-    pub problem: String,
-}
-
-impl fmt::Display for TreeModelError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.origin)?;
-        if let Some(l) = self.line {
-            write!(f, ":{l}")?;
-        }
-        if let Some(c) = &self.field {
-            write!(f, ": {c}")?;
-        }
-        write!(f, ": {}", self.problem)
-    }
-}
+/// Why a tree model was refused: the same file, line, field and problem as a net's.
+pub type TreeModelError = crate::model::ModelError;
 
 fn checksum(tree: &Tree) -> String {
     sha256_hex(serde_json::to_string(tree).unwrap_or_default().as_bytes())
@@ -217,13 +197,7 @@ impl TreeModel {
     }
 
     pub fn load(path: &Path, expect: &TreeExpect<'_>) -> Result<TreeModel, TreeModelError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| TreeModelError {
-            origin: origin.clone(),
-            line: None,
-            field: None,
-            problem: e.to_string(),
-        })?;
+        let (origin, text) = crate::model::read_file(path)?;
         TreeModel::from_json(&text, &origin, expect)
     }
 
@@ -238,27 +212,7 @@ impl TreeModel {
             field: Some(field.to_owned()),
             problem,
         };
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| TreeModelError {
-            origin: origin.to_owned(),
-            line: Some(e.line()),
-            field: None,
-            problem: format!("column {}: {e}", e.column()),
-        })?;
-        match value.get("format").and_then(|v| v.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => return Err(fail("format", format!("{other:?}, expected {FORMAT:?}"))),
-            None => return Err(fail("format", format!("missing (not a {FORMAT} file)"))),
-        }
-        match value.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == u64::from(VERSION) => {}
-            Some(v) => {
-                return Err(fail(
-                    "version",
-                    format!("{v} (this build reads version {VERSION})"),
-                ));
-            }
-            None => return Err(fail("version", "missing or not a whole number".into())),
-        }
+        let value = crate::model::read_header(text, origin, FORMAT, VERSION)?;
         let doc: TreeDoc =
             serde_json::from_value(value).map_err(|e| fail("(document)", e.to_string()))?;
         if doc.layer != expect.layer {
