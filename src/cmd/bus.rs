@@ -112,7 +112,9 @@ impl Drop for ChildGuard {
     }
 }
 
-fn free_endpoint() -> Result<String> {
+/// A free loopback TCP endpoint for a zenoh router (`tcp/127.0.0.1:PORT`), as `bus
+/// bench`, `team` and `match` start them.
+pub(crate) fn free_endpoint() -> Result<String> {
     let l = std::net::TcpListener::bind("127.0.0.1:0").context("no free port on 127.0.0.1")?;
     Ok(format!("tcp/127.0.0.1:{}", l.local_addr()?.port()))
 }

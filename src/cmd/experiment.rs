@@ -178,7 +178,7 @@ fn soak(a: SoakArgs) -> Result<()> {
     for g in 0..a.games {
         let seed = a.seed + u64::from(g);
         let started = Instant::now();
-        let (r, report, peaks) = rt.block_on(async {
+        let (r, restarts, peaks) = rt.block_on(async {
             let (stop_tx, mut stop_rx) = tokio::sync::oneshot::channel::<()>();
             let sampler = tokio::spawn(async move {
                 let mut peaks = Peaks::default();
@@ -193,18 +193,9 @@ fn soak(a: SoakArgs) -> Result<()> {
             let played = matchup::play_game(&margs, seed).await;
             let _ = stop_tx.send(());
             let peaks = sampler.await.unwrap_or_default();
-            played.map(|(r, _, report)| (r, report, peaks))
+            played.map(|p| (p.result, p.restarts, peaks))
         })?;
         let own = mem_kb("self").map(|m| m.1).unwrap_or(0);
-        let restarts: u32 = report
-            .iter()
-            .find(|l| l.starts_with("SUPERVISION "))
-            .and_then(|l| {
-                l.split_whitespace()
-                    .find_map(|w| w.strip_prefix("restarts="))
-            })
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0);
         let gap = r.max_cycle_gap.as_millis();
         writeln!(
             csv,

@@ -165,11 +165,6 @@ fn side(name: &str, spec: Option<&String>) -> Result<Side> {
     }
 }
 
-fn free_tcp_port() -> Result<u16> {
-    let l = std::net::TcpListener::bind("127.0.0.1:0").context("finding a free port")?;
-    Ok(l.local_addr()?.port())
-}
-
 pub fn run(args: Args) -> Result<()> {
     if args.games == 0 {
         bail!("--games must be at least 1");
@@ -210,15 +205,12 @@ pub fn run(args: Args) -> Result<()> {
     let mut results = Vec::new();
     for g in 0..args.games {
         let seed = args.seed + u64::from(g);
-        let (r, adopted, report) = rt.block_on(play_one(&args, &left, &right, seed))?;
-        println!("{}", r.result_line());
-        for line in adopted {
+        let played = rt.block_on(play_one(&args, &left, &right, seed))?;
+        println!("{}", played.result.result_line());
+        for line in played.adopted.iter().chain(&played.report) {
             println!("{line}");
         }
-        for line in report {
-            println!("{line}");
-        }
-        results.push((seed, r));
+        results.push((seed, played.result));
     }
     if args.games > 1 {
         print_table(&left, &right, &results);
@@ -262,9 +254,19 @@ fn server_config(args: &Args, seed: u64) -> Result<ServerConfig> {
     Ok(config)
 }
 
-/// One game as `lockerroom match` plays it, for other commands (the soak): the result,
-/// the ADOPTED lines and the FAULT/SUPERVISION lines.
-pub async fn play_game(args: &Args, seed: u64) -> Result<(MatchResult, Vec<String>, Vec<String>)> {
+/// What one game gave.
+pub struct Played {
+    pub result: MatchResult,
+    /// The `ADOPTED ...` lines.
+    pub adopted: Vec<String>,
+    /// The `FAULT ...` and `SUPERVISION ...` lines.
+    pub report: Vec<String>,
+    /// Player processes restarted (crashes or kills).
+    pub restarts: u32,
+}
+
+/// One game as `lockerroom match` plays it, for other commands (the soak).
+pub async fn play_game(args: &Args, seed: u64) -> Result<Played> {
     let left = side(&args.left_name, args.left.as_ref())?;
     let right = side(&args.right_name, args.right.as_ref())?;
     play_one(args, &left, &right, seed).await
@@ -443,12 +445,7 @@ fn flood(
     })
 }
 
-async fn play_one(
-    args: &Args,
-    left: &Side,
-    right: &Side,
-    seed: u64,
-) -> Result<(MatchResult, Vec<String>, Vec<String>)> {
+async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<Played> {
     let config = server_config(args, seed)?;
     // The server writes the game and text logs (rcssserver's .rcg/.rcl) and, with
     // --watch, feeds the web monitor.
@@ -478,7 +475,7 @@ async fn play_one(
     let mut routers: Vec<TeamRouter> = Vec::new();
     if args.comms == CommsMode::Bus {
         for _ in 0..2 {
-            let ep = format!("tcp/127.0.0.1:{}", free_tcp_port()?);
+            let ep = super::bus::free_endpoint()?;
             let r = bus::router::start(&ep)
                 .await
                 .map_err(|e| anyhow!("bus router: {e}"))?;
@@ -656,12 +653,11 @@ async fn play_one(
                             }
                             FaultKind::KillCoach { side } => {
                                 match coaches.iter().find(|(s, _)| s == side) {
-                                    Some((_, c)) => match c.pid().and_then(|p| i32::try_from(p).ok()) {
+                                    Some((_, c)) => match c.pid() {
                                         Some(pid) => {
                                             faults.coach_waits.push((k, *side, c.connections()));
-                                            // SAFETY: kill(2) on our own child, still
-                                            // waited on by its MatchCoach.
-                                            unsafe { libc::kill(pid, libc::SIGKILL) };
+                                            // Our own child, still waited on by its MatchCoach.
+                                            supervise::sigkill(pid);
                                             // Its slot is freed now, not after a think
                                             // that waits for it in vain.
                                             control.send(Control::CoachDown { team: names[side_index(*side)].clone() }).await;
@@ -782,7 +778,12 @@ async fn play_one(
             st.dropped_garbage + st.dropped_unknown_source + st.dropped_flood + st.dropped_wrong_port + st.dropped_oversized
         ));
     }
-    Ok((result, adopted, report))
+    Ok(Played {
+        result,
+        adopted,
+        report,
+        restarts,
+    })
 }
 
 fn print_table(left: &Side, right: &Side, results: &[(u64, MatchResult)]) {

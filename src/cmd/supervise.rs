@@ -382,12 +382,8 @@ impl Team {
         else {
             return false;
         };
-        let Ok(pid) = i32::try_from(pid) else {
-            return false;
-        };
-        // SAFETY: kill(2) on a pid this process spawned and still waits on (the
-        // watcher reaps it), so the pid cannot have been reused.
-        unsafe { libc::kill(pid, libc::SIGKILL) == 0 }
+        // A pid this process spawned and still waits on (the watcher reaps it).
+        sigkill(pid)
     }
 
     /// The match is over: no more restarts.
@@ -422,6 +418,17 @@ impl Team {
             }
         }
     }
+}
+
+/// SIGKILL a child of this process, as a crash would (fault injection). The caller
+/// must still be waiting on it, so the pid cannot have been reused. False if the
+/// signal could not be sent.
+pub fn sigkill(pid: u32) -> bool {
+    let Ok(pid) = i32::try_from(pid) else {
+        return false;
+    };
+    // SAFETY: kill(2) takes no pointers; see above for why the pid is ours.
+    unsafe { libc::kill(pid, libc::SIGKILL) == 0 }
 }
 
 /// A fresh random team key (hex, 32 bytes from the OS), for a match's bus.

@@ -75,9 +75,7 @@ async fn run_team(args: Args) -> Result<()> {
         let endpoint = match &args.router {
             Some(ep) => ep.clone(),
             None => {
-                let l = std::net::TcpListener::bind("127.0.0.1:0")?;
-                let ep = format!("tcp/127.0.0.1:{}", l.local_addr()?.port());
-                drop(l);
+                let ep = super::bus::free_endpoint()?;
                 let r = bus::router::start(&ep)
                     .await
                     .map_err(|e| anyhow!("starting the team's bus router on {ep}: {e}"))?;

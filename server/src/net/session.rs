@@ -295,14 +295,19 @@ impl<E: Engine> Session<E> {
             .find(|s| self.engine.team_name(*s) == Some(team))
     }
 
+    /// The live client of `team`'s player `unum` (`Some(unum)`) or online coach (`None`).
+    fn live_client(&self, team: &str, unum: Option<u8>) -> Option<usize> {
+        let side = self.team_side(team)?;
+        let kind = match unum {
+            Some(unum) => Kind::Player { side, unum },
+            None => Kind::Coach { side },
+        };
+        self.clients.iter().position(|c| c.alive && c.kind == kind)
+    }
+
     /// Is player `unum` of `team` served by a live client?
     pub fn player_connected(&self, team: &str, unum: u8) -> bool {
-        let Some(side) = self.team_side(team) else {
-            return false;
-        };
-        self.clients
-            .iter()
-            .any(|c| c.alive && c.kind == (Kind::Player { side, unum }))
+        self.live_client(team, Some(unum)).is_some()
     }
 
     /// The supervisor of `team` saw player `unum`'s process die: retire its client now,
@@ -311,34 +316,22 @@ impl<E: Engine> Session<E> {
     /// next think, so no ICMP error can say so; without this the think would wait its
     /// full timeout. Returns whether a live client was retired.
     pub fn player_down(&mut self, team: &str, unum: u8) -> bool {
-        let Some(side) = self.team_side(team) else {
-            return false;
-        };
-        let Some(i) = self
-            .clients
-            .iter()
-            .position(|c| c.alive && c.kind == (Kind::Player { side, unum }))
-        else {
-            return false;
-        };
-        self.client_gone(i);
-        true
+        self.retire(team, Some(unum))
     }
 
     /// As [`Session::player_down`], for a team's online coach.
     pub fn coach_down(&mut self, team: &str) -> bool {
-        let Some(side) = self.team_side(team) else {
-            return false;
-        };
-        let Some(i) = self
-            .clients
-            .iter()
-            .position(|c| c.alive && c.kind == (Kind::Coach { side }))
-        else {
-            return false;
-        };
-        self.client_gone(i);
-        true
+        self.retire(team, None)
+    }
+
+    fn retire(&mut self, team: &str, unum: Option<u8>) -> bool {
+        match self.live_client(team, unum) {
+            Some(i) => {
+                self.client_gone(i);
+                true
+            }
+            None => false,
+        }
     }
 
     /// Client `i`'s socket reported its peer gone (ECONNREFUSED after the process
