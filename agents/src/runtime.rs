@@ -626,6 +626,7 @@ async fn cycle(
                 cycle,
                 agreement_version: t.agreement_version.clone(),
                 agreement_hash: t.agreement_hash.clone(),
+                agreement_adopted_cycle: t.agreement_adopted_cycle,
                 formation: t.formation.name.clone(),
                 formation_adopted_cycle: t.formation.adopted_cycle,
                 position: t.position_map.position_of(t.unum),

@@ -594,6 +594,7 @@ mod tests {
             cycle,
             agreement_version: a.version().to_owned(),
             agreement_hash: a.hash().to_string(),
+            agreement_adopted_cycle: 0,
             formation: a.initial_formation().name.clone(),
             formation_adopted_cycle: 0,
             position: unum,

@@ -206,6 +206,7 @@ mod tests {
             cycle,
             agreement_version: v.to_owned(),
             agreement_hash: format!("hash-{v}"),
+            agreement_adopted_cycle: cycle,
             formation: "4-4-2".to_owned(),
             // As a player reports right after adopting: the formation dates from now.
             formation_adopted_cycle: cycle,

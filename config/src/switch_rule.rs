@@ -362,6 +362,11 @@ pub struct PlayerTelemetry {
     /// The version id and content hash (hex) of the agreement in force.
     pub agreement_version: String,
     pub agreement_hash: String,
+    /// The cycle the player adopted that agreement (0: it started on it). Telemetry is
+    /// best-effort (it is dropped under congestion, like all in-play traffic), so the
+    /// first report on a new agreement can come a period late; this says when it
+    /// really changed.
+    pub agreement_adopted_cycle: u32,
     /// The formation belief: the formation and the cycle it was adopted.
     pub formation: String,
     pub formation_adopted_cycle: u32,

@@ -563,6 +563,7 @@ mod tests {
             cycle: 201,
             agreement_version: "attacking-v1".into(),
             agreement_hash: "b641ccfe2c44f63ab189".into(),
+            agreement_adopted_cycle: 200,
             formation: "3-4-3".into(),
             formation_adopted_cycle: 200,
             position: 7,

@@ -1029,19 +1029,8 @@ pub fn check_hot_swap(g: &Game, b_version: &str, within: u32) -> String {
             first_b.cycle
         );
         // Telemetry may lose a report at the sync point's burst (it is sent with "drop"
-        // congestion control); the player's next report dates its formation belief, which
-        // it resets when it adopts an agreement.
-        let last_a = tel
-            .iter()
-            .filter(|t| {
-                t.unum == unum && t.agreement_version != b_version && t.cycle <= first_b.cycle
-            })
-            .map(|t| t.cycle)
-            .max()
-            .unwrap_or(0);
-        let adopted = first_b
-            .formation_adopted_cycle
-            .clamp(last_a.min(first_b.cycle), first_b.cycle);
+        // congestion control); every report carries the cycle its agreement was adopted.
+        let adopted = first_b.agreement_adopted_cycle;
         if adopted > ko + within || first_b.cycle > ko + within + 10 {
             let reports: Vec<_> = tel
                 .iter()

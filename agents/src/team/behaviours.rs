@@ -75,6 +75,7 @@ impl InternalState {
             memory: Default::default(),
             agreement_version: a.version().to_string(),
             agreement_hash: a.hash().to_string(),
+            agreement_adopted_cycle: 0,
             rigid,
         }
     }
@@ -104,6 +105,7 @@ pub fn run(
         let a = locker.current();
         st.agreement_version = a.version().to_string();
         st.agreement_hash = a.hash().to_string();
+        st.agreement_adopted_cycle = sit.cycle;
         st.formation = FormationBelief {
             name: a.initial_formation().name.clone(),
             adopted_cycle: sit.cycle,

@@ -227,6 +227,8 @@ pub struct InternalState {
     /// The version id and content hash of the agreement in force.
     pub agreement_version: String,
     pub agreement_hash: String,
+    /// The cycle that agreement was adopted (0 for the one the player started with).
+    pub agreement_adopted_cycle: u32,
     /// The rigid baseline (the paper's Table 5): the same agent with flexible positioning
     /// off and nothing else: each player keeps its position (no role switching) and
     /// stands at its home point (no shift towards the ball within the home range), and
