@@ -325,3 +325,114 @@ fn bad_arguments_name_what_is_wrong() {
         );
     }
 }
+
+/// The real rcssserver and helios-base in `../shared/reference`; a test that needs
+/// them fails, naming what is missing.
+fn reference() -> (PathBuf, PathBuf) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference");
+    let rcss = root.join("rcssserver/bin/rcssserver");
+    let helios = root.join("helios-base/bin/start.sh");
+    for p in [&rcss, &helios] {
+        assert!(
+            p.is_file(),
+            "{} is missing: `experiment versus` is tested against the real rcssserver and helios-base in ../shared/reference",
+            p.display()
+        );
+    }
+    // SAFETY: geteuid(2) has no preconditions.
+    assert_eq!(
+        unsafe { libc::geteuid() },
+        0,
+        "`experiment versus` plays each game in a private network namespace (unshare), which needs root"
+    );
+    (rcss, helios)
+}
+
+/// Issue 18: one short game against helios-base on each server, in private network
+/// namespaces: both VERSUS lines, a CSV row and a versus.csv row per game, the plots.
+#[test]
+fn versus_plays_helios_base_on_both_servers() {
+    let _one = serial();
+    let (rcss, helios) = reference();
+    let out = temp_dir("versus");
+    let args = s(&[
+        "experiment",
+        "versus",
+        "--opponent",
+        &path_str(&helios),
+        "--server",
+        &format!("rcssserver={},embedded", path_str(&rcss)),
+        "--games",
+        "1",
+        "--half-time",
+        "100",
+        "--comms",
+        "server",
+        "--quiet",
+        "--out",
+        &path_str(&out),
+    ]);
+    let (ok, lines) = run(&args, &[], Duration::from_secs(240));
+    assert!(ok, "experiment versus failed:\n{}", lines.join("\n"));
+    for server in ["rcssserver", "embedded"] {
+        let want = format!("VERSUS opponent=HELIOS server={server} games=1 ");
+        let line = lines
+            .iter()
+            .find(|l| l.starts_with(&want))
+            .unwrap_or_else(|| panic!("no `{want}...` line in:\n{}", lines.join("\n")));
+        assert!(
+            line.contains(" goals_for=") && line.contains(" goals_against="),
+            "{line}"
+        );
+        assert!(
+            out.join(format!("versus-{server}.png")).is_file(),
+            "no versus-{server}.png"
+        );
+    }
+    let csv = std::fs::read_to_string(out.join("games.csv")).expect("games.csv");
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    let head: Vec<&str> = csv.lines().next().unwrap_or("").split(',').collect();
+    let col = |name: &str| head.iter().position(|c| *c == name).expect(name);
+    for r in &rows {
+        let cells: Vec<&str> = r.split(',').collect();
+        // Ours connects first in game 1: the left side.
+        assert_eq!(cells[col("left")], "LOCKER", "{r}");
+        assert_eq!(cells[col("right")], "HELIOS", "{r}");
+        let cycles: u32 = cells[col("cycles")].parse().expect("cycles");
+        assert!(cycles >= 200, "the game ended at {cycles}: {r}");
+        let play_on: u32 = cells[col("play_on_cycles")].parse().expect("play_on");
+        assert!(play_on > 100, "{play_on} play_on cycles: {r}");
+        // Our eleven wrote their match logs: the belief measures are there.
+        assert!(!cells[col("l_belief_consistency")].is_empty(), "{r}");
+    }
+    let why = std::fs::read_to_string(out.join("versus.csv")).expect("versus.csv");
+    assert_eq!(why.lines().count(), 3, "{why}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn versus_refuses_bad_arguments() {
+    let out = temp_dir("versus-bad");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--opponent", "/no/such/start.sh"], "no such file"),
+        (&["--server", "helios"], "`embedded` or `rcssserver=PATH`"),
+        (&["--server", "rcssserver=/no/rcssserver"], "no such file"),
+        (&["--half-time", "105"], "multiple of 10 cycles"),
+    ];
+    for (extra, want) in cases {
+        let mut args = s(&["experiment", "versus", "--out", &path_str(&out), "--quiet"]);
+        if !extra.contains(&"--opponent") {
+            args.extend(s(&[
+                "--opponent",
+                &path_str(&Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")),
+            ]));
+        }
+        args.extend(s(extra));
+        let (ok, lines) = run(&args, &[], Duration::from_secs(30));
+        assert!(!ok, "{extra:?} was accepted");
+        let text = lines.join("\n");
+        assert!(text.contains(want), "{extra:?}: {text}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -47,6 +47,10 @@ pub struct Args {
     /// A file holding the team key (else the LOCKERROOM_TEAM_KEY environment variable).
     #[arg(long, value_name = "PATH")]
     pub team_key_file: Option<PathBuf>,
+    /// Each player writes its match log (formation beliefs, positions, agreements,
+    /// bus counters) into DIR when the match ends (`experiment versus` reads them).
+    #[arg(long, value_name = "DIR")]
+    pub match_logs: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -126,7 +130,7 @@ async fn run_team(args: Args) -> Result<()> {
         first: args.first,
         players: args.players,
         record_dir: None,
-        match_log_dir: None,
+        match_log_dir: args.match_logs.clone(),
     };
     let mut team = Team::start(spec).await?;
     for (unum, pid) in team.pids() {

@@ -1031,7 +1031,10 @@ pub fn check_hot_swap(g: &Game, b_version: &str, within: u32) -> String {
         // Telemetry may lose a report at the sync point's burst (it is sent with "drop"
         // congestion control); every report carries the cycle its agreement was adopted.
         let adopted = first_b.agreement_adopted_cycle;
-        if adopted > ko + within || first_b.cycle > ko + within + 10 {
+        // The report itself: within three telemetry periods (10 cycles each) of the
+        // adoption; losing three in a row under the test's loss would be a broken path.
+        let report_by = ko + within + 30;
+        if adopted > ko + within || first_b.cycle > report_by {
             let reports: Vec<_> = tel
                 .iter()
                 .filter(|t| t.unum == unum && t.cycle + 15 >= ht && t.cycle <= first_b.cycle)
@@ -1043,7 +1046,7 @@ pub fn check_hot_swap(g: &Game, b_version: &str, within: u32) -> String {
             "player {unum} adopted {b_version} at {adopted}, before half time ({ht})"
         );
         assert!(
-            adopted <= ko + within && first_b.cycle <= ko + within + 10,
+            adopted <= ko + within && first_b.cycle <= report_by,
             "player {unum} adopted {b_version} at {adopted} (first report {}), more than {within} cycles after the kick-off at {ko}",
             first_b.cycle
         );

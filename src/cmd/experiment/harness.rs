@@ -49,6 +49,16 @@ impl Team {
         }
     }
 
+    /// A team that is not a `lockerroom match` side: our `lockerroom team`, or the
+    /// opponent of `experiment versus`.
+    pub fn named(name: &str, setup: &str) -> Team {
+        Team {
+            name: name.into(),
+            setup: setup.into(),
+            flags: Vec::new(),
+        }
+    }
+
     pub fn formation(formation: &str, agreement: &Path) -> Team {
         Team {
             name: format!("F{}", formation.replace('-', "")),
@@ -91,6 +101,9 @@ pub struct GameSpec {
     pub right: Team,
     /// The `lockerroom match` flags shared by the run.
     pub shared: Vec<String>,
+    /// Set for `experiment versus`: the game is played against another team's
+    /// `start.sh`, not by a `lockerroom match` child.
+    pub versus: Option<super::versus::VersusGame>,
 }
 
 impl GameSpec {
@@ -114,6 +127,26 @@ impl GameSpec {
             left,
             right,
             shared,
+            versus: None,
+        }
+    }
+
+    pub fn against(mut self, g: super::versus::VersusGame) -> GameSpec {
+        self.versus = Some(g);
+        self
+    }
+
+    /// The command that plays this game again (the CSV's `command` column).
+    pub fn replay_command(&self) -> String {
+        match &self.versus {
+            None => format!("lockerroom match {}", self.match_args().join(" ")),
+            Some(g) => format!(
+                "lockerroom experiment versus --opponent {} --server {} --games 1 --seed {} --half-time {}",
+                g.opponent.display(),
+                g.server.spec(),
+                self.seed,
+                g.half_time
+            ),
         }
     }
 
@@ -216,7 +249,7 @@ pub fn row(spec: &GameSpec, cycles: u32, m: &GameMeasures) -> String {
     cells.extend(team_cells(&m.left));
     cells.extend(team_cells(&m.right));
     // The replay command, without the run's folders.
-    cells.push(format!("lockerroom match {}", spec.match_args().join(" ")));
+    cells.push(spec.replay_command());
     cells
         .into_iter()
         .map(|c| c.replace(',', ";"))
@@ -416,6 +449,21 @@ fn play_one(exe: &Path, dir: &Path, spec: &GameSpec) -> Result<String> {
     let _ = std::fs::remove_dir_all(&gdir);
     let players = gdir.join("players");
     std::fs::create_dir_all(&players).with_context(|| format!("creating {}", players.display()))?;
+    if let Some(g) = &spec.versus {
+        super::versus::play(exe, &gdir, g)?;
+        let (frames, logs) = read_game(&gdir, &players)?;
+        let cycles = frames.last().map_or(0, |f| f.show.time);
+        let m = measure::measure(&frames, &logs);
+        let ours = if g.ours_left {
+            bridge::Side::Left
+        } else {
+            bridge::Side::Right
+        };
+        let why = super::versus::why(&frames, ours);
+        super::versus::append_why(dir, spec.id, g.server.name(), ours, &why)?;
+        remove_text_log(&gdir);
+        return Ok(row(spec, cycles, &m));
+    }
     let mut cmd = Command::new(exe);
     cmd.arg("match")
         .args(spec.match_args())
@@ -448,8 +496,19 @@ fn play_one(exe: &Path, dir: &Path, spec: &GameSpec) -> Result<String> {
         .and_then(|l| l.split_whitespace().find_map(|w| w.strip_prefix("cycles=")))
         .and_then(|c| c.parse::<u32>().ok())
         .ok_or_else(|| anyhow!("lockerroom match printed no RESULT line"))?;
+    let (frames, logs) = read_game(&gdir, &players)?;
+    let m = measure::measure(&frames, &logs);
+    remove_text_log(&gdir);
+    Ok(row(spec, cycles, &m))
+}
+
+/// A played game's frames (from its `.rcg`) and its players' match logs.
+fn read_game(
+    gdir: &Path,
+    players: &Path,
+) -> Result<(Vec<bridge::rcg::Frame>, Vec<agents::match_log::PlayerLog>)> {
     let rcg =
-        find_with_ext(&gdir, "rcg")?.ok_or_else(|| anyhow!("no .rcg in {}", gdir.display()))?;
+        find_with_ext(gdir, "rcg")?.ok_or_else(|| anyhow!("no .rcg in {}", gdir.display()))?;
     let bytes = std::fs::read(&rcg).with_context(|| format!("reading {}", rcg.display()))?;
     let parsed = bridge::rcg::decode_file_bytes(&bytes);
     if let Some(e) = parsed.errors.first() {
@@ -457,20 +516,20 @@ fn play_one(exe: &Path, dir: &Path, spec: &GameSpec) -> Result<String> {
     }
     let frames = bridge::rcg::frames(&parsed.records);
     let mut logs = Vec::new();
-    for e in
-        std::fs::read_dir(&players).with_context(|| format!("reading {}", players.display()))?
-    {
+    for e in std::fs::read_dir(players).with_context(|| format!("reading {}", players.display()))? {
         let p = e?.path();
         if p.extension().is_some_and(|x| x == "json") {
             logs.push(agents::match_log::PlayerLog::read(&p).map_err(|e| anyhow!("{e}"))?);
         }
     }
-    let m = measure::measure(&frames, &logs);
-    // The text log is large and not needed to replay: the game log and the seed are.
-    if let Ok(Some(rcl)) = find_with_ext(&gdir, "rcl") {
+    Ok((frames, logs))
+}
+
+/// The text log is large and not needed to replay: the game log and the seed are.
+fn remove_text_log(gdir: &Path) {
+    if let Ok(Some(rcl)) = find_with_ext(gdir, "rcl") {
         let _ = std::fs::remove_file(rcl);
     }
-    Ok(row(spec, cycles, &m))
 }
 
 fn find_with_ext(dir: &Path, ext: &str) -> Result<Option<PathBuf>> {

@@ -9,7 +9,10 @@
 //! - [`measure`]: the per-game measures, from the game log and the players' match logs;
 //! - [`report`]: the markdown table and the PNG plots, from the CSV alone
 //!   (`experiment report DIR` redraws them);
-//! - [`soak`]: `experiment soak`, memory and stalls over many games.
+//! - [`soak`]: `experiment soak`, memory and stalls over many games;
+//! - [`versus`]: `experiment versus`, our `lockerroom team` against another team's
+//!   `start.sh` on rcssserver or ours, each game in a private network namespace, and
+//!   the measures that say why a game was lost (`versus.csv`).
 //!
 //! Every game is reproducible: the match holds its first `(think)` for everyone, applies
 //! each round's commands in a fixed order, and (by default here) the bus delivers in
@@ -20,6 +23,7 @@ pub mod harness;
 pub mod measure;
 pub mod report;
 mod soak;
+pub mod versus;
 
 use std::path::{Path, PathBuf};
 
@@ -48,6 +52,9 @@ pub enum Kind {
     /// A round-robin of the shipped formations, the switch rule off: win/draw/loss and
     /// goal matrices and a heat map.
     Formations(FormationsArgs),
+    /// Our team against a base team (a `start.sh` with helios-base's conventions) on the
+    /// real rcssserver and/or ours, each game in its own private network namespace.
+    Versus(VersusArgs),
     /// Redraw an experiment's table and plots from its CSV alone.
     Report(ReportArgs),
 }
@@ -59,9 +66,10 @@ pub struct Common {
     /// core count.
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// Length of a half, in cycles (a whole number of seconds: 10 cycles each).
-    #[arg(long, default_value_t = 1000)]
-    pub half_time: u32,
+    /// Length of a half, in cycles (a whole number of seconds: 10 cycles each);
+    /// default 1000, and a full-length 3000 for `versus`.
+    #[arg(long)]
+    pub half_time: Option<u32>,
     /// Seed of game 1 at every point (game k uses seed + k - 1, so points are paired).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -138,6 +146,36 @@ pub struct FormationsArgs {
 }
 
 #[derive(Debug, clap::Args)]
+pub struct VersusArgs {
+    /// The opponent's start script (`-h HOST -p PORT -t TEAM`, as helios-base's).
+    #[arg(long, value_name = "PATH/start.sh")]
+    pub opponent: PathBuf,
+    /// Its team name on the server (default: from its folder, `helios-base` → HELIOS).
+    #[arg(long)]
+    pub opponent_name: Option<String>,
+    /// The servers to play on, each a point of the run, alternating game by game:
+    /// `embedded` (ours) and/or `rcssserver=PATH`.
+    #[arg(long, value_delimiter = ',', value_parser = versus::parse_server,
+          default_value = "embedded")]
+    pub server: Vec<versus::ServerKind>,
+    /// Games on each server. Ours takes the left side in odd games, the right in even.
+    #[arg(long, default_value_t = 10)]
+    pub games: u32,
+    /// Our team's name on the server.
+    #[arg(long, default_value = "LOCKER")]
+    pub team: String,
+    /// Our locker-room agreement (a file or a shipped name).
+    #[arg(long)]
+    pub agreement: Option<PathBuf>,
+    /// Seconds a game may take before it is stopped and counted as failed (default:
+    /// 60 + a second for every 20 cycles).
+    #[arg(long)]
+    pub timeout: Option<u64>,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+#[derive(Debug, clap::Args)]
 pub struct ReportArgs {
     /// The run's folder (with games.csv).
     pub dir: PathBuf,
@@ -184,6 +222,7 @@ pub fn run(args: Args) -> Result<()> {
                 PathBuf::from("experiments").join(match &kind {
                     Kind::CommsLoss(_) => "comms-loss",
                     Kind::FlexibleVsRigid(_) => "flexible-vs-rigid",
+                    Kind::Versus(_) => "versus",
                     _ => "formations",
                 })
             });
@@ -209,6 +248,7 @@ fn common(k: &Kind) -> Option<&Common> {
         Kind::CommsLoss(a) => Some(&a.common),
         Kind::FlexibleVsRigid(a) => Some(&a.common),
         Kind::Formations(a) => Some(&a.common),
+        Kind::Versus(a) => Some(&a.common),
         _ => None,
     }
 }
@@ -218,6 +258,7 @@ fn common_mut(k: &mut Kind) -> Option<&mut Common> {
         Kind::CommsLoss(a) => Some(&mut a.common),
         Kind::FlexibleVsRigid(a) => Some(&mut a.common),
         Kind::Formations(a) => Some(&mut a.common),
+        Kind::Versus(a) => Some(&mut a.common),
         _ => None,
     }
 }
@@ -230,7 +271,7 @@ fn resume_dir(k: &Kind) -> Option<PathBuf> {
 fn match_flags(c: &Common) -> Vec<String> {
     vec![
         "--half-time".into(),
-        c.half_time.to_string(),
+        c.half_time.unwrap_or(1000).to_string(),
         "--comms".into(),
         c.comms.as_str().into(),
         "--bus-delivery".into(),
@@ -323,6 +364,71 @@ fn plan(kind: &Kind, dir: &Path) -> Result<Vec<GameSpec>> {
                             match_flags(&a.common),
                         ));
                     }
+                }
+            }
+        }
+        Kind::Versus(a) => {
+            if a.games == 0 {
+                bail!("--games must be at least 1");
+            }
+            if a.server.is_empty() {
+                bail!("--server needs at least one server");
+            }
+            if !a.opponent.is_file() {
+                bail!(
+                    "--opponent {}: no such file (a team's start.sh, such as ../shared/reference/helios-base/bin/start.sh)",
+                    a.opponent.display()
+                );
+            }
+            let half_time = a.common.half_time.unwrap_or(3000);
+            if half_time == 0 || half_time % 10 != 0 {
+                bail!(
+                    "--half-time {half_time}: a whole number of seconds (a multiple of 10 cycles) for rcssserver's half_time"
+                );
+            }
+            let name = a
+                .opponent_name
+                .clone()
+                .unwrap_or_else(|| versus::opponent_name(&a.opponent));
+            if name == a.team {
+                bail!("--team and the opponent are both named {name}; give --opponent-name");
+            }
+            let opponent = std::fs::canonicalize(&a.opponent)
+                .with_context(|| format!("--opponent {}", a.opponent.display()))?;
+            let mut team_flags = vec!["--comms".to_string(), a.common.comms.as_str().into()];
+            if let Some(p) = &a.agreement {
+                team_flags.extend(["--agreement".into(), p.display().to_string()]);
+            }
+            let timeout = a.timeout.unwrap_or(60 + u64::from(half_time) / 10);
+            // Games alternate between the servers, so a run stopped half-way has
+            // about as many games on each.
+            for g in 0..a.games {
+                for server in &a.server {
+                    let ours_left = g % 2 == 0;
+                    let us = harness::Team::named(&a.team, "lockerroom");
+                    let them = harness::Team::named(&name, &format!("opponent:{name}"));
+                    let (left, right) = if ours_left { (us, them) } else { (them, us) };
+                    let spec = GameSpec::new(
+                        out.len(),
+                        "versus",
+                        server.name().into(),
+                        g + 1,
+                        a.common.seed + u64::from(g),
+                        left,
+                        right,
+                        Vec::new(),
+                    )
+                    .against(versus::VersusGame {
+                        server: server.clone(),
+                        opponent: opponent.clone(),
+                        opponent_name: name.clone(),
+                        team_name: a.team.clone(),
+                        ours_left,
+                        half_time,
+                        team_flags: team_flags.clone(),
+                        timeout: std::time::Duration::from_secs(timeout),
+                    });
+                    out.push(spec);
                 }
             }
         }

@@ -233,6 +233,7 @@ pub fn write(dir: &Path) -> Result<String> {
         "comms-loss" => comms_loss(&t, dir)?,
         "flexible-vs-rigid" => flexible_vs_rigid(&t, dir)?,
         "formations" => formations(&t, dir)?,
+        "versus" => versus(&t, dir)?,
         other => bail!("{}: unknown experiment kind {other:?}", csv.display()),
     };
     let out = dir.join("report.md");
@@ -696,6 +697,111 @@ fn heat_map(path: &Path, names: &[String], goals: &[Vec<(f64, f64, u32)>]) -> Re
         Ok(())
     };
     draw().map_err(|e| anyhow!("drawing {}: {e}", path.display()))
+}
+
+/// `experiment versus`: our team against a base team, one row per server (the points),
+/// with the opponent's figures beside ours, and the `VERSUS` line for each server.
+fn versus(t: &Table, dir: &Path) -> Result<String> {
+    let why = super::versus::read_why(dir)?;
+    let why_col = |name: &str| {
+        super::versus::WHY_HEADER
+            .split(',')
+            .position(|c| c == name)
+            .unwrap_or(0)
+    };
+    let mut md = String::from(
+        "| server | games | wins | draws | losses | goals for – against | difference per game | ball in our half % | possession % | shots, ours / theirs | pass completion %, ours / theirs | goals against from the box / outside | nearer the ball % | kickable cycles, ours / theirs |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut lines = String::new();
+    for point in points(t) {
+        let rows: Vec<&Vec<String>> = t
+            .rows
+            .iter()
+            .filter(|r| t.get(r, "point") == point)
+            .collect();
+        let ours: Vec<View> = rows
+            .iter()
+            .map(|r| view(r, t.get(r, "left_setup") == "lockerroom"))
+            .collect();
+        let theirs: Vec<View> = rows
+            .iter()
+            .map(|r| view(r, t.get(r, "left_setup") != "lockerroom"))
+            .collect();
+        let opponent = rows
+            .first()
+            .map(|r| {
+                let left = t.get(r, "left_setup") == "lockerroom";
+                t.get(r, if left { "right" } else { "left" }).to_string()
+            })
+            .unwrap_or_default();
+        let s = summarize(t, &ours);
+        let o = summarize(t, &theirs);
+        let (gf, ga): (f64, f64) = (s.gf.iter().sum(), s.ga.iter().sum());
+        let diff: Vec<f64> = s.gf.iter().zip(&s.ga).map(|(a, b)| a - b).collect();
+        let mut from = (0.0, 0.0);
+        let mut nearer = Vec::new();
+        let mut kick = (Vec::new(), Vec::new());
+        for r in &rows {
+            let Some(w) = t
+                .get(r, "id")
+                .parse::<usize>()
+                .ok()
+                .and_then(|id| why.get(&id))
+            else {
+                continue;
+            };
+            let n = |c: &str| w[why_col(c)].parse::<f64>().unwrap_or(f64::NAN);
+            from.0 += n("conceded_box");
+            from.1 += n("conceded_outside");
+            nearer.push(n("nearer_ours"));
+            kick.0.push(n("kickable_ours"));
+            kick.1.push(n("kickable_theirs"));
+        }
+        md.push_str(&format!(
+            "| {point} | {} | {} | {} | {} | {gf} – {ga} | {} | {} | {} | {} / {} | {} / {} | {} / {} | {} | {} / {} |\n",
+            s.games,
+            s.wins,
+            s.draws,
+            s.losses,
+            pm(&diff, 2),
+            pm(&s.own_half, 1),
+            pm(&s.possession, 1),
+            pm(&s.shots, 1),
+            pm(&o.shots, 1),
+            pm(&s.pass_pct, 1),
+            pm(&o.pass_pct, 1),
+            from.0,
+            from.1,
+            pm(&nearer, 1),
+            pm(&kick.0, 0),
+            pm(&kick.1, 0),
+        ));
+        lines.push_str(&format!(
+            "VERSUS opponent={opponent} server={point} games={} wins={} draws={} losses={} goals_for={gf} goals_against={ga}\n",
+            s.games, s.wins, s.draws, s.losses
+        ));
+        let png = dir.join(format!("versus-{point}.png"));
+        plot_bars(
+            &png,
+            &format!("lockerroom vs {opponent} on {point}"),
+            &[
+                ("goals / game", s.gf.clone(), s.ga.clone()),
+                (
+                    "ball in own half % / 10",
+                    scale(&s.own_half, 0.1),
+                    scale(&o.own_half, 0.1),
+                ),
+                ("shots / game", s.shots.clone(), o.shots.clone()),
+            ],
+            ("lockerroom", &opponent),
+        )?;
+    }
+    md.push('\n');
+    md.push_str(&lines);
+    for point in points(t) {
+        md.push_str(&format!("\n![versus on {point}](versus-{point}.png)\n"));
+    }
+    Ok(md)
 }
 
 #[cfg(test)]
