@@ -3,7 +3,7 @@
 //! cycle, the skill's command is applied, the simulator steps, and the result is checked.
 
 use agents::skills::body::{GoTo, StaminaPolicy, TurnTo};
-use agents::skills::goalie::Catch;
+use agents::skills::goalie::{Catch, SaveShot, guard_point};
 use agents::skills::intercept::Intercept;
 use agents::skills::kick::{KickSpeed, KickTo, StopBall};
 use agents::skills::{Outcome, Unable};
@@ -537,4 +537,127 @@ fn goalie_catches_only_when_catchable() {
     );
     w.me_mut().goalie = false;
     assert_eq!(Catch::new().execute(&w), Outcome::Unable(Unable::NotGoalie));
+}
+
+/// One shot at the goalie: the goalie catches when it can, else runs `policy`, until
+/// the ball is caught, crosses the goal line, or 20 cycles pass. True when caught.
+fn shot_is_caught(
+    goalie: Vec2,
+    body: f64,
+    ball: Vec2,
+    ball_vel: Vec2,
+    policy: &dyn Fn(&WorldState) -> Outcome,
+) -> bool {
+    let (mut sim, mut rng, a, _) = new_sim(true);
+    place(&mut sim, a, goalie, Vec2::zeros(), body);
+    place_ball(&mut sim, ball, ball_vel);
+    for _ in 0..20 {
+        let w = belief(&sim, a);
+        let o = match Catch::new().execute(&w) {
+            o @ Outcome::Act { .. } => o,
+            _ => policy(&w),
+        };
+        if let Some(cmd) = o.body() {
+            sim.apply_player_command(a, &cmd.to_player_command(), &mut rng);
+        }
+        sim.step(&mut rng);
+        if sim.play_mode() == PlayMode::FreeKickL {
+            return true;
+        }
+        if sim.play_mode() != PlayMode::PlayOn || sim.ball().pos().x < -52.5 {
+            return false;
+        }
+    }
+    false
+}
+
+#[test]
+fn goalie_saves_a_shot_the_interception_misses() {
+    // A shot from 11 m across the goalie, on its guard point facing the ball (one of
+    // the seeded shots below). The interception runs for a point it can reach with
+    // the kickable model's timing and is a cycle late; SaveShot plans against the
+    // catch's timing (goalie after j commands, ball after j steps) and meets the ball
+    // 3 m in front of the line.
+    let goalie = v2(-50.13, 0.28);
+    let body = 6.6;
+    let ball = v2(-41.03, 1.33);
+    let vel = v2(-2.31, -1.22);
+    let save = |w: &WorldState| SaveShot::new().execute(w);
+    assert!(shot_is_caught(goalie, body, ball, vel, &save));
+    let plan = SaveShot::new()
+        .plan(&{
+            let (mut sim, _, a, _) = new_sim(true);
+            place(&mut sim, a, goalie, Vec2::zeros(), body);
+            place_ball(&mut sim, ball, vel);
+            belief(&sim, a)
+        })
+        .expect("a shot");
+    assert!(plan.reaches, "{plan:?}");
+    assert!(plan.point.x > -52.5 && plan.cycles <= 5, "{plan:?}");
+    let chase = |w: &WorldState| Intercept::new().catchable().execute(w);
+    assert!(
+        !shot_is_caught(goalie, body, ball, vel, &chase),
+        "the interception saves it too: the scenario no longer shows the difference"
+    );
+}
+
+#[test]
+fn goalie_saves_more_shots_than_the_interception() {
+    // 120 seeded shots from 9-17 m at 2.4-2.9 m/s at points inside the posts, the
+    // goalie on its guard point facing the ball.
+    let mut rng = Lcg(2026);
+    let (mut saved, mut chased, mut total) = (0, 0, 0);
+    for _ in 0..120 {
+        let from = v2(-52.5 + 9.0 + rng.next() * 8.0, -12.0 + rng.next() * 24.0);
+        let aim = v2(-52.5, -6.4 + rng.next() * 12.8);
+        let speed = 2.4 + rng.next() * 0.5;
+        let vel = (aim - from).normalize() * speed;
+        let (mut sim, _, a, _) = new_sim(true);
+        place_ball(&mut sim, from, Vec2::zeros());
+        let guard = guard_point(&belief(&sim, a));
+        let body = dir_deg(from - guard);
+        let save = |w: &WorldState| SaveShot::new().execute(w);
+        let chase = |w: &WorldState| Intercept::new().catchable().execute(w);
+        total += 1;
+        let (s, c) = (
+            shot_is_caught(guard, body, from, vel, &save),
+            shot_is_caught(guard, body, from, vel, &chase),
+        );
+        assert!(
+            s || !c,
+            "the interception caught a shot from {from:?} at {vel:?}, SaveShot did not"
+        );
+        saved += usize::from(s);
+        chased += usize::from(c);
+    }
+    eprintln!("saved {saved}/{total} stepping at the ball, {chased}/{total} by the interception");
+    assert!(
+        saved > chased,
+        "saved {saved}, interception {chased} of {total}"
+    );
+    assert!(saved * 2 > total, "saved {saved} of {total}");
+}
+
+#[test]
+fn save_shot_ignores_balls_that_miss_and_slow_ones() {
+    let (mut sim, _, a, _) = new_sim(true);
+    place(&mut sim, a, v2(-50.0, 0.0), Vec2::zeros(), 0.0);
+    // Wide of the post by 3 m (it crosses the line at y = 10).
+    place_ball(&mut sim, v2(-40.0, 0.0), v2(-2.5, 2.0));
+    assert_eq!(
+        SaveShot::new().execute(&belief(&sim, a)),
+        Outcome::Unable(Unable::NotAShot)
+    );
+    // Rolling too slowly to arrive within 15 cycles (a dribble's touch).
+    place_ball(&mut sim, v2(-30.0, 0.0), v2(-1.0, 0.0));
+    assert_eq!(
+        SaveShot::new().execute(&belief(&sim, a)),
+        Outcome::Unable(Unable::NotAShot)
+    );
+    // Going away.
+    place_ball(&mut sim, v2(-45.0, 0.0), v2(2.5, 0.0));
+    assert_eq!(
+        SaveShot::new().execute(&belief(&sim, a)),
+        Outcome::Unable(Unable::NotAShot)
+    );
 }

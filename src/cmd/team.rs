@@ -51,6 +51,10 @@ pub struct Args {
     /// bus counters) into DIR when the match ends (`experiment versus` reads them).
     #[arg(long, value_name = "DIR")]
     pub match_logs: Option<PathBuf>,
+    /// Each player records its transcript, with every decision, into DIR (for `bench
+    /// decide`, and to see what a player did and why).
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -129,9 +133,12 @@ async fn run_team(args: Args) -> Result<()> {
         env,
         first: args.first,
         players: args.players,
-        record_dir: None,
+        record_dir: args.record.clone(),
         match_log_dir: args.match_logs.clone(),
     };
+    for dir in [&args.record, &args.match_logs].into_iter().flatten() {
+        std::fs::create_dir_all(dir).map_err(|e| anyhow!("creating {}: {e}", dir.display()))?;
+    }
     let mut team = Team::start(spec).await?;
     for (unum, pid) in team.pids() {
         println!(

@@ -1,7 +1,8 @@
 //! The goalie: positioning on the ball-goal line, catching, moving with the ball after a
 //! catch, and kicking it out.
 
-use crate::world::geom::{Vec2, angle_diff, v2};
+use crate::world::geom::{Vec2, angle_diff, dir_deg, norm_deg, v2};
+use crate::world::motion;
 use crate::world::{BodyCommand, ModeKind, Who, WorldState};
 
 use super::ball::{Clear, Pass, lane_is_free};
@@ -101,6 +102,218 @@ impl Catch {
         match catch_dir(w) {
             Some(dir) => Outcome::last(BodyCommand::Catch { dir }),
             None => Outcome::Unable(Unable::NotCatchable),
+        }
+    }
+}
+
+/// Stop a shot: the ball's own course (no one touching it) crosses our goal line
+/// between the posts, or within [`SaveShot::post_margin`] of them, and I move to be
+/// within catching reach of it at one of the cycles before it does.
+///
+/// Why not [`super::intercept::Intercept`]: it turns first and then dashes forwards (or
+/// backwards), and a shot from 12 m at 2.7 m/s is in the net in four or five cycles, two
+/// of which a turn would waste. rcssserver 19's dash takes a direction (`(dash power
+/// dir)`, at `dash_dir_rate` of the power: `side_dash_rate` at 90 degrees), so a goalie
+/// facing the ball can step sideways at once. For every cycle `j` the ball is still in
+/// the field this plans three ways to meet it (stand; `j` dashes straight at where the
+/// ball will be; one turn towards it and `j - 1` dashes forwards), stepped with the
+/// server's own dash and motion model ([`motion::dash_effect`],
+/// [`motion::player_step`]), and takes the earliest that ends within reach. The catch
+/// is checked against the ball's position before it moves (rcssserver's
+/// `Player::catchBall` at the start of the step), so the plan compares the goalie after
+/// `j` commands with the ball after `j` steps. With no plan in reach it makes the
+/// attempt that ends nearest: a shot is never watched.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SaveShot {
+    /// Metres kept inside the catchable length (noise on the ball and on my dashes).
+    pub margin: f64,
+    /// A ball crossing the goal line this far outside a post still counts (the post
+    /// can deflect it in; the ball's believed velocity has an error).
+    pub post_margin: f64,
+}
+
+/// How [`SaveShot`] means to meet the ball.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SavePlan {
+    /// Commands before the ball is within reach (the catch comes after them).
+    pub cycles: u32,
+    /// Where the ball is then.
+    pub point: Vec2,
+    /// The distance left between me and the ball then (at or under the reach: saved).
+    pub miss: f64,
+    /// Whether the plan ends within reach.
+    pub reaches: bool,
+    /// This cycle's command (`None`: stand, the ball comes to me).
+    pub first: Option<BodyCommand>,
+}
+
+impl Default for SaveShot {
+    fn default() -> Self {
+        SaveShot::new()
+    }
+}
+
+impl SaveShot {
+    pub fn new() -> SaveShot {
+        SaveShot {
+            margin: 0.1,
+            post_margin: 1.0,
+        }
+    }
+
+    /// The ball's course (after 0, 1, 2... steps) up to the last point before our goal
+    /// line, if it crosses the line in the goal mouth within 15 cycles (slower balls,
+    /// a dribble's touches among them, are the interception's: an attacker will touch
+    /// them again before they arrive).
+    fn shot_course(&self, w: &WorldState) -> Option<Vec<Vec2>> {
+        let sp = &w.params().server;
+        let f = w.field();
+        let b = w.ball().filter(|b| b.pos.age <= 1)?;
+        let vel = b.vel.filter(|v| v.age <= 2)?.value;
+        if vel.norm() < 0.5 {
+            return None;
+        }
+        let (mut p, mut v) = (b.pos.value, vel);
+        let mut course = vec![p];
+        for _ in 0..15 {
+            let (np, nv) = motion::ball_step(sp, p, v, Vec2::zeros());
+            let o = w.to_ours(np);
+            if o.x < -f.half_length {
+                // Where the course meets the line (linear between the two samples).
+                let po = w.to_ours(p);
+                let t = (po.x + f.half_length) / (po.x - o.x).max(1e-9);
+                let y = po.y + (o.y - po.y) * t;
+                return (y.abs() <= f.goal_half_width + self.post_margin).then_some(course);
+            }
+            if nv.norm() < 0.1 {
+                return None;
+            }
+            (p, v) = (np, nv);
+            course.push(p);
+        }
+        None
+    }
+
+    /// The plan, or `None` when I am not the goalie or the ball is not a shot on our
+    /// goal.
+    pub fn plan(&self, w: &WorldState) -> Option<SavePlan> {
+        let me = w.me();
+        if !me.goalie {
+            return None;
+        }
+        // An opponent with the ball at its feet has not shot yet.
+        if let Some(b) = w.ball() {
+            let reach = w.params().kickable_area(w.params().player_type(0)) + 0.1;
+            if w.opponents()
+                .any(|o| o.pos.age <= 1 && (o.pos.value - b.pos.value).norm() <= reach)
+            {
+                return None;
+            }
+        }
+        let course = self.shot_course(w)?;
+        let sp = &w.params().server;
+        let t = &me.ptype;
+        let reach = if w.back_pass_suspected() {
+            // A teammate's ball: not to be caught; reach it to kick it away.
+            w.params().kickable_area(t) - self.margin
+        } else {
+            sp.catchable_area_l - self.margin
+        }
+        .max(0.1);
+        let speed = me.vel.norm();
+        let max_turn = motion::max_turn(sp, t, speed);
+        // Stepped with the server's model: `dashes` full-power dashes towards `dir`
+        // (relative to `body`) after `turned` cycles of drifting with a turn.
+        let simulate = |body: f64, dir: f64, turned: u32, cycles: u32| -> Vec2 {
+            let (mut pos, mut vel, mut stamina) = (me.pos, me.vel, me.stamina);
+            for k in 0..cycles {
+                let accel = if k < turned {
+                    Vec2::zeros()
+                } else {
+                    let e = motion::dash_effect(
+                        sp,
+                        t,
+                        me.effort,
+                        stamina,
+                        sp.max_dash_power,
+                        dir,
+                        body,
+                    );
+                    stamina = (stamina - e.stamina_used).max(0.0);
+                    e.accel
+                };
+                (pos, vel) = motion::player_step(sp, t, pos, vel, accel);
+            }
+            pos
+        };
+        let mut best: Option<SavePlan> = None;
+        for (j, &ball) in course.iter().enumerate().skip(1) {
+            let j = j as u32;
+            let mut options: Vec<(f64, Option<BodyCommand>)> = Vec::with_capacity(3);
+            // Stand: the ball comes to me.
+            options.push(((simulate(me.body, 0.0, j, j) - ball).norm(), None));
+            // Dash straight at the point, whatever my body's direction.
+            let dir = motion::dash_dir_used(sp, norm_deg(dir_deg(ball - me.pos) - me.body));
+            options.push((
+                (simulate(me.body, dir, 0, j) - ball).norm(),
+                Some(BodyCommand::Dash {
+                    power: sp.max_dash_power,
+                    dir,
+                }),
+            ));
+            // Turn to face it (one turn), then dash forwards.
+            let diff = norm_deg(dir_deg(ball - me.pos) - me.body);
+            if j >= 2 && diff.abs() > 1.0 && diff.abs() <= max_turn {
+                let body = me.body + diff;
+                options.push((
+                    (simulate(body, 0.0, 1, j) - ball).norm(),
+                    Some(BodyCommand::Turn {
+                        moment: motion::turn_moment_for(sp, t, diff, speed),
+                    }),
+                ));
+            }
+            let (miss, first) = options
+                .into_iter()
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("three options");
+            let plan = SavePlan {
+                cycles: j,
+                point: ball,
+                miss,
+                reaches: miss <= reach,
+                first,
+            };
+            if plan.reaches {
+                return Some(plan);
+            }
+            if best.is_none_or(|b| plan.miss < b.miss) {
+                best = Some(plan);
+            }
+        }
+        best
+    }
+
+    pub fn execute(&self, w: &WorldState) -> Outcome {
+        if !w.me().goalie {
+            return Outcome::Unable(Unable::NotGoalie);
+        }
+        match self.plan(w) {
+            None => Outcome::Unable(Unable::NotAShot),
+            Some(SavePlan {
+                first: Some(cmd), ..
+            }) => Outcome::act(cmd),
+            // Standing is the plan: face the ball, or keep still when already facing.
+            Some(p) => {
+                let diff = norm_deg(dir_deg(p.point - w.me().pos) - w.me().body);
+                if diff.abs() > 30.0 && p.cycles >= 2 {
+                    let sp = &w.params().server;
+                    Outcome::act(BodyCommand::Turn {
+                        moment: motion::turn_moment_for(sp, &w.me().ptype, diff, w.me().vel.norm()),
+                    })
+                } else {
+                    Outcome::Done
+                }
+            }
         }
     }
 }

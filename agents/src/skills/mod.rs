@@ -35,7 +35,7 @@ pub mod tackle;
 
 pub use ball::{Clear, Dribble, HoldBall, KickOff};
 pub use body::{GoTo, StaminaPolicy, TurnTo, dash_power_for_stamina};
-pub use goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
+pub use goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition, SaveShot};
 pub use intercept::{Intercept, InterceptPlan};
 pub use kick::{KickPlan, KickSpeed, KickTo, StopBall};
 pub use neck::{NeckControl, NeckView, ScanField, SearchBall};
@@ -64,6 +64,8 @@ pub enum Unable {
     NoTarget,
     /// The goalie has used its `goalie_max_moves`, or it does not hold the ball.
     NoMovesLeft,
+    /// The ball is not on its way into our goal (a goalie's shot-stopping skill).
+    NotAShot,
 }
 
 /// What a skill does this cycle.
@@ -167,6 +169,7 @@ impl_skill!(
     KickOff,
     GoaliePosition,
     Catch,
+    SaveShot,
     GoalieMoveWithBall,
     GoalieKickOut,
     SearchBall,

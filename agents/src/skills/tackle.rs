@@ -150,12 +150,27 @@ impl Block {
         }
     }
 
-    /// The first point of the ball's way to `goal` that I reach (within a tackle's
-    /// reach, plus a cycle to turn) no later than the dribbler, up to 30 cycles ahead.
+    /// The way the dribbler goes: where the ball is moving, when it moves at a
+    /// dribble's pace, bent a quarter towards `goal`; else straight at `goal`. A winger
+    /// runs down the touch line, not at the goal (helios-base's wingers take the ball
+    /// to the corner and cross it), and a block on the goal line is passed by.
+    pub fn heading(&self, w: &WorldState) -> Option<Vec2> {
+        let b = w.ball()?;
+        let to_goal = (self.goal - b.pos.value).try_normalize(1e-9)?;
+        let v = b.vel_or_zero();
+        match v.try_normalize(1e-9) {
+            Some(u) if v.norm() > 0.25 => (u * 0.75 + to_goal * 0.25).try_normalize(1e-9),
+            _ => Some(to_goal),
+        }
+    }
+
+    /// The first point of the dribbler's way (`heading`) that I reach (within a
+    /// tackle's reach, plus a cycle to turn) no later than the dribbler, up to 30
+    /// cycles ahead.
     pub fn point(&self, w: &WorldState) -> Option<Vec2> {
         let b = w.ball()?.pos.value;
         let me = w.me();
-        let u = (self.goal - b).try_normalize(1e-9)?;
+        let u = self.heading(w)?;
         let speed = me.ptype.player_speed_max.min(1.0);
         let reach = w.params().server.tackle_dist * 0.75;
         (0..30).map(f64::from).find_map(|k| {
@@ -172,7 +187,7 @@ impl Block {
         let Some(p) = self.point(w) else {
             return Outcome::Unable(Unable::Unreachable);
         };
-        let ahead = (me - b).dot(&(self.goal - b)) > 0.0;
+        let ahead = self.heading(w).is_some_and(|u| (me - b).dot(&u) > 0.0);
         // In its way: go straight at the ball, which faces me to it.
         let (target, tolerance) = if ahead && (me - b).norm() < 4.0 {
             (b, 0.3)

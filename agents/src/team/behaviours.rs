@@ -172,6 +172,7 @@ pub fn run(
         ball: sit.ball,
         offside_line: sit.offside_line,
         our_ball: sit.our_ball,
+        deepest_opponent: deepest_opponent(sit),
     };
     st.target = target_in(formation, position, &ctx, st.rigid);
     // The back line's offside line and the spacing are skills both teams keep.
@@ -276,7 +277,31 @@ pub struct SpotContext {
     pub offside_line: Option<f64>,
     /// We have (or are about to win) the ball: attackers push forward.
     pub our_ball: bool,
+    /// The x of their outfield player nearest our goal line (well enough seen).
+    pub deepest_opponent: Option<f64>,
 }
+
+/// The x of their outfield player nearest our goal line, among those seen well enough
+/// (their goalie excluded: the one furthest from our goal).
+pub fn deepest_opponent(sit: &Situation) -> Option<f64> {
+    let mut xs: Vec<f64> = sit
+        .opponents
+        .iter()
+        .filter(|o| o.confidence > 0.3)
+        .map(|o| o.pos.x)
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    // Their goalie stands deepest in their own half: leave out the furthest one when
+    // it is there.
+    if xs.last().is_some_and(|x| *x > 40.0) {
+        xs.pop();
+    }
+    xs.first().copied()
+}
+
+/// How far goal-side of their deepest attacker the back line stands when they have
+/// the ball.
+const GOAL_SIDE_M: f64 = 2.0;
 
 /// The flexible position's target for a ball at `ball`, out of possession.
 pub fn target_for(
@@ -293,6 +318,7 @@ pub fn target_for(
             ball,
             offside_line,
             our_ball: false,
+            deepest_opponent: None,
         },
         rigid,
     )
@@ -333,10 +359,21 @@ pub fn target_in(f: &Formation, position: u8, ctx: &SpotContext, rigid: bool) ->
             )
         }
     };
-    let spot = match (ball, rigid) {
+    let mut spot = match (ball, rigid) {
         (Some(b), false) => flexible_spot(&p, b, offside_line, position == 1, ctx.our_ball),
         _ => p.home,
     };
+    // Out of possession the back line stays goal-side of their deepest attacker, even
+    // below its home range: a striker behind our defenders has a free run at the goal
+    // (helios-base's forwards wait at our back line for the cross). A skill both the
+    // flexible and the rigid team keep, like the rest of the back line's.
+    if position != 1
+        && !ctx.our_ball
+        && Line::of(p.home) == Line::Back
+        && let Some(d) = ctx.deepest_opponent
+    {
+        spot.x = spot.x.min(d - GOAL_SIDE_M).max(-48.0);
+    }
     PositionTarget {
         position,
         role: p.role.clone(),

@@ -18,7 +18,7 @@ use config::Point;
 
 use crate::skills::ball::{Clear, Dribble, HoldBall, KickOff, Pass, Shoot};
 use crate::skills::body::{GoTo, StaminaPolicy, TurnTo, paced_power};
-use crate::skills::goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition};
+use crate::skills::goalie::{Catch, GoalieKickOut, GoalieMoveWithBall, GoaliePosition, SaveShot};
 use crate::skills::intercept::Intercept;
 use crate::skills::kick::{KickSpeed, KickTo};
 use crate::skills::neck::{NeckControl, SearchBall};
@@ -32,6 +32,12 @@ use super::internal::{InternalState, SetPlayAction};
 /// The least success probability worth a tackle: a miss freezes the tackler for
 /// `tackle_cycles` (10) with the dribbler still on the ball.
 const TACKLE_PROBABILITY: f64 = 0.8;
+/// In our own half (a failed tackle costs `tackle_cycles`, 10; a dribbler let through
+/// costs a shot).
+const TACKLE_PROBABILITY_OWN_HALF: f64 = 0.6;
+/// How far beyond its kickable area a dribbler has the ball (its touches push the
+/// ball about 1 m ahead; helios-base's dribble kicks it up to 2 m).
+const DRIBBLE_REACH: f64 = 1.2;
 
 /// What the external behaviour chose, for the runtime to send and to tell teammates.
 #[derive(Debug, Clone, Default)]
@@ -262,10 +268,18 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
     }
     // An opponent can kick the ball and I cannot: tackle it away when the tackle
     // is likely to succeed (a failed one freezes me for `tackle_cycles` all the same).
-    let theirs = !avoiding && tackle::opponent_controls(w, 0.2);
-    if theirs {
+    // A dribbler pushes the ball a metre or two ahead of itself between touches, so it
+    // has the ball when it is within reach of it plus a stride.
+    let dribbled = !avoiding && tackle::opponent_controls(w, DRIBBLE_REACH);
+    if dribbled {
+        // In our half a dribbler let go is a shot or a cross: take a riskier tackle.
+        let p = if w.to_ours(ball.pos.value).x < 0.0 {
+            TACKLE_PROBABILITY_OWN_HALF
+        } else {
+            TACKLE_PROBABILITY
+        };
         let o = Tackle::toward(w, w.their_goal())
-            .min_probability(TACKLE_PROBABILITY)
+            .min_probability(p)
             .execute(w);
         if set(d, o, "tackle") {
             return;
@@ -275,7 +289,7 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         d.chasing = true;
         // The ball is at an opponent's feet: block its way to our goal rather than
         // run after the ball.
-        if theirs {
+        if dribbled {
             let o = Block::new(w.our_goal()).execute(w);
             if set(d, o, "block") {
                 return;
@@ -301,7 +315,7 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         let dir = (goal - o.pos.value)
             .try_normalize(1e-9)
             .unwrap_or(Vec2::new(-1.0, 0.0));
-        let spot = o.pos.value + dir * 1.5;
+        let spot = o.pos.value + dir * 2.0;
         go_or_face(w, spot, 1.0, d, "mark");
         return;
     }
@@ -684,6 +698,19 @@ fn goalie_play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         let o = Clear::new().execute(w);
         set(d, o, "goalie-clear");
         return;
+    }
+    // A shot on its way in: meet it (sideways dashes, no turn first), before the
+    // interception, which would turn to chase a point behind the goal line.
+    let o = SaveShot::new().execute(w);
+    if o.is_act() || o == Outcome::Done {
+        d.chasing = true;
+        if o == Outcome::Done {
+            d.label = "goalie-save";
+            return;
+        }
+        if set(d, o, "goalie-save") {
+            return;
+        }
     }
     let table = w.interceptions();
     let danger = w.in_our_penalty_area(ball.pos.value)

@@ -597,6 +597,8 @@ impl WorldState {
             nb.pos.value = p;
             nb.pos_error = e;
         }
+        // The ball left its predicted course (position or velocity) since the last look.
+        let mut course_changed = prev.as_ref().is_some_and(|b| !consistent && b.pos.age <= 3);
         match (vel_obs, prev.as_ref()) {
             (Some((v, svr, svt)), Some(b)) if consistent && b.vel.is_some() => {
                 let pv = b.vel_or_zero();
@@ -605,6 +607,8 @@ impl WorldState {
                     nb.vel = Some(Seen::now(fv));
                     nb.vel_error = fe;
                 } else {
+                    // Not the predicted velocity: someone touched it.
+                    course_changed = true;
                     nb.vel = Some(Seen::now(v));
                     nb.vel_error = ((svr * svr + svt * svt) * 0.5).sqrt();
                 }
@@ -638,6 +642,7 @@ impl WorldState {
             (None, None) => {}
         }
         // A player kicking next to the ball touched it.
+        let mut kicker_seen = false;
         for o in &sensor.players {
             if o.flags.kick || o.flags.tackle {
                 let (pd, _) = sensor.dist_estimate(o.dist, o.dir, sp.quantize_step);
@@ -647,7 +652,30 @@ impl WorldState {
                 {
                     nb.last_touch = Some(team);
                     nb.last_touch_me = false;
+                    kicker_seen = true;
                 }
+            }
+        }
+        // The kick flag shows only in the cycle of the kick, which a wide view or a
+        // look away misses; a ball off its course was touched by whoever was within
+        // reach of it (a tackle reaches 2 m: rcssserver's `tackle_dist`). The goalie
+        // needs this most: a teammate's tackle that it catches is a back pass, an
+        // indirect free kick in our goal area (seen against helios-base).
+        if course_changed
+            && !kicker_seen
+            && let Some(b) = prev.as_ref()
+        {
+            let at = b.pos.value;
+            let nearest = self
+                .players
+                .iter()
+                .filter(|p| p.pos.age <= 3)
+                .filter_map(|p| p.team.map(|t| ((p.pos.value - at).norm(), t)))
+                .filter(|(d, _)| *d < 2.2)
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((_, team)) = nearest {
+                nb.last_touch = Some(team);
+                nb.last_touch_me = false;
             }
         }
         self.last_ball_obs = Some((self.tick, obs_pos));

@@ -171,6 +171,10 @@ pub struct VersusArgs {
     /// 60 + a second for every 20 cycles).
     #[arg(long)]
     pub timeout: Option<u64>,
+    /// Our players record their transcripts, with every decision, into each game's
+    /// `record/` folder.
+    #[arg(long)]
+    pub record: bool,
     #[command(flatten)]
     pub common: Common,
 }
@@ -398,6 +402,10 @@ fn plan(kind: &Kind, dir: &Path) -> Result<Vec<GameSpec>> {
             let mut team_flags = vec!["--comms".to_string(), a.common.comms.as_str().into()];
             if let Some(p) = &a.agreement {
                 team_flags.extend(["--agreement".into(), p.display().to_string()]);
+            }
+            if a.record {
+                team_flags.push("--record".into());
+                team_flags.push("{game}/record".into());
             }
             let timeout = a.timeout.unwrap_or(60 + u64::from(half_time) / 10);
             // Games alternate between the servers, so a run stopped half-way has

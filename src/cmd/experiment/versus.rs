@@ -110,7 +110,8 @@ pub struct VersusGame {
     pub ours_left: bool,
     /// A half, in cycles (a whole number of seconds for rcssserver's `half_time`).
     pub half_time: u32,
-    /// Our team's `lockerroom team` flags (comms, agreement).
+    /// Our team's `lockerroom team` flags (comms, agreement); `{game}` stands for the
+    /// game's folder.
     pub team_flags: Vec<String>,
     /// Seconds the game may take, from the server's start.
     pub timeout: Duration,
@@ -296,7 +297,11 @@ pub fn play(exe: &Path, gdir: &Path, g: &VersusGame) -> Result<()> {
             "--port",
             "6000",
         ])
-        .args(&g.team_flags)
+        .args(
+            g.team_flags
+                .iter()
+                .map(|f| f.replace("{game}", &gdir.display().to_string())),
+        )
         .arg("--match-logs")
         .arg(&players);
         procs.add(
