@@ -436,3 +436,61 @@ fn versus_refuses_bad_arguments() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `bench server` runs both servers with 22 `(done)`-only clients to the end and
+/// reports each one's CPU per cycle and the ratio.
+#[test]
+fn bench_server_measures_both_servers() {
+    let _one = serial();
+    let (rcss, _) = reference();
+    let out = temp_dir("server-speed");
+    let args = s(&[
+        "bench",
+        "server",
+        "--rcssserver",
+        &path_str(&rcss),
+        "--cycles",
+        "200",
+        "--runs",
+        "1",
+        "--out",
+        &path_str(&out),
+    ]);
+    let (ok, lines) = run(&args, &[], Duration::from_secs(120));
+    assert!(ok, "bench server failed:\n{}", lines.join("\n"));
+    for server in ["rcssserver", "embedded"] {
+        let want = format!("run 1 server={server} cycles=");
+        let line = lines
+            .iter()
+            .find(|l| l.starts_with(&want))
+            .unwrap_or_else(|| panic!("no `{want}...` line in:\n{}", lines.join("\n")));
+        let field = |k: &str| -> f64 {
+            line.split_whitespace()
+                .find_map(|f| f.strip_prefix(k))
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("no {k} in {line}"))
+        };
+        assert!(field("cycles=") >= 190.0, "{line}");
+        assert!(
+            field("cpu_s=") > 0.0,
+            "the server's CPU was not read: {line}"
+        );
+    }
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("SERVER-SPEED ratio embedded/rcssserver=")),
+        "{}",
+        lines.join("\n")
+    );
+    let (ok, lines) = run(
+        &s(&["bench", "server", "--cycles", "5"]),
+        &[],
+        Duration::from_secs(20),
+    );
+    assert!(
+        !ok && lines.iter().any(|l| l.contains("--cycles 5")),
+        "{lines:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}

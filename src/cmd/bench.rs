@@ -1,4 +1,5 @@
-//! `lockerroom bench decide FILE...`: the decision-time benchmark over recorded matches.
+//! `lockerroom bench decide FILE...`: the decision-time benchmark over recorded matches
+//! (`bench server`, the server's CPU per cycle, is [`super::bench_server`]).
 //!
 //! Record a match with `lockerroom match --record DIR` (every player writes its
 //! transcript), then replay each transcript through a fresh agent and time every
@@ -29,6 +30,22 @@ pub enum What {
         #[arg(long, default_value_t = 3)]
         repeat: u32,
     },
+    /// The server's CPU per cycle with 22 clients that only answer `(done)`, synch mode,
+    /// logging off; ours, and the real rcssserver's side by side with --rcssserver.
+    Server {
+        /// A real rcssserver binary to measure beside ours.
+        #[arg(long)]
+        rcssserver: Option<PathBuf>,
+        /// Cycles of each match (two halves).
+        #[arg(long, default_value_t = 6000)]
+        cycles: u32,
+        /// Runs of each server, alternating; the medians are reported.
+        #[arg(long, default_value_t = 3)]
+        runs: u32,
+        /// Where each run's server logs go (default a folder under the temp dir).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -38,6 +55,12 @@ pub fn run(args: Args) -> Result<()> {
             rigid,
             repeat,
         } => decide(&files, rigid, repeat),
+        What::Server {
+            rcssserver,
+            cycles,
+            runs,
+            out,
+        } => super::bench_server::run(rcssserver, cycles, runs, out),
     }
 }
 

@@ -1,5 +1,6 @@
 pub mod agreement;
 pub mod bench;
+pub mod bench_server;
 pub mod bus;
 pub mod coach;
 pub mod decode;

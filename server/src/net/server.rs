@@ -388,6 +388,55 @@ fn peer_gone(e: &io::Error) -> bool {
     )
 }
 
+/// Sends `datagrams` in order on the connected socket `sock` with as few sendmmsg(2)
+/// calls as it takes; returns the errors of those that were not sent (a datagram that
+/// fails is skipped, as a failed `send` would be, and the rest still go).
+fn send_batch(sock: &StdSocket, datagrams: &[Vec<u8>]) -> Vec<io::Error> {
+    use std::os::fd::AsRawFd;
+    let mut errors = Vec::new();
+    let mut iov: Vec<libc::iovec> = datagrams
+        .iter()
+        .map(|d| libc::iovec {
+            iov_base: d.as_ptr() as *mut libc::c_void,
+            iov_len: d.len(),
+        })
+        .collect();
+    // SAFETY: an all-zero mmsghdr is valid (no name, no control data).
+    let mut msgs: Vec<libc::mmsghdr> = (0..iov.len())
+        .map(|_| unsafe { std::mem::zeroed::<libc::mmsghdr>() })
+        .collect();
+    for (m, v) in msgs.iter_mut().zip(iov.iter_mut()) {
+        m.msg_hdr.msg_iov = v;
+        m.msg_hdr.msg_iovlen = 1;
+    }
+    let mut next = 0;
+    while next < msgs.len() {
+        let left = &mut msgs[next..];
+        // SAFETY: `left` points at initialised mmsghdrs whose iovecs point into
+        // `datagrams`, all alive for the call; the socket is connected, so no name.
+        let n = unsafe {
+            libc::sendmmsg(
+                sock.as_raw_fd(),
+                left.as_mut_ptr(),
+                left.len().min(1024) as libc::c_uint,
+                libc::MSG_DONTWAIT,
+            )
+        };
+        if n < 0 {
+            let e = io::Error::last_os_error();
+            if e.kind() == io::ErrorKind::Interrupted {
+                continue;
+            }
+            // The first one failed: count it and go on with the rest.
+            errors.push(e);
+            next += 1;
+        } else {
+            next += (n as usize).max(1);
+        }
+    }
+    errors
+}
+
 fn spawn_reader(
     sock: Arc<UdpSocket>,
     port: Port,
@@ -503,21 +552,34 @@ impl Shell {
     fn flush<E: Engine>(&mut self, s: &mut Session<E>) {
         self.grow(s);
         let mut gone = Vec::new();
+        // A client's datagrams of this flush (sense_body, see, think...) go out in one
+        // sendmmsg(2) on its connected socket, in order: a third of the syscalls in
+        // synch mode, where they are most of the server's CPU. The well-known ports'
+        // replies go out one by one.
+        let mut batches: Vec<(usize, Vec<Vec<u8>>)> = Vec::new();
         while let Some((port, to, bytes)) = s.poll_transmit() {
+            if let Port::Client(i) = port {
+                match batches.iter_mut().find(|(c, _)| *c == i) {
+                    Some((_, b)) => b.push(bytes.to_vec()),
+                    None => batches.push((i, vec![bytes.to_vec()])),
+                }
+                continue;
+            }
             let Some(sock) = self.socket(port) else {
                 continue;
             };
-            // A client's socket is connected: `send` (a `send_to` on it would be
-            // refused with EISCONN on some systems).
-            let sent = match port {
-                Port::Client(_) => sock.send(bytes),
-                _ => sock.send_to(bytes, to),
-            };
-            if let Err(e) = sent {
+            if sock.send_to(bytes, to).is_err() {
                 self.send_errors += 1;
-                if let Port::Client(i) = port
-                    && peer_gone(&e)
-                {
+            }
+        }
+        for (i, datagrams) in batches {
+            let Some(sock) = self.socket(Port::Client(i)) else {
+                continue;
+            };
+            let failed = send_batch(sock, &datagrams);
+            for e in failed {
+                self.send_errors += 1;
+                if peer_gone(&e) && !gone.contains(&i) {
                     gone.push(i);
                 }
             }

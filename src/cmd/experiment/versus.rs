@@ -119,12 +119,12 @@ pub struct VersusGame {
 
 /// The processes of one game; dropping it ends them all (each leads its own process
 /// group, which the children it starts join: helios-base's players, our players).
-struct Procs {
-    groups: Vec<(String, Child)>,
+pub(crate) struct Procs {
+    pub(crate) groups: Vec<(String, Child)>,
 }
 
 impl Procs {
-    fn add(&mut self, what: &str, c: Child) {
+    pub(crate) fn add(&mut self, what: &str, c: Child) {
         self.groups.push((what.to_string(), c));
     }
 
@@ -162,7 +162,7 @@ impl Drop for Procs {
 }
 
 /// Moves the calling thread into a new network namespace with its loopback up.
-fn private_network() -> Result<()> {
+pub(crate) fn private_network() -> Result<()> {
     // SAFETY: unshare(2) on the calling thread only.
     if unsafe { libc::unshare(libc::CLONE_NEWNET) } != 0 {
         let e = std::io::Error::last_os_error();
@@ -198,7 +198,7 @@ fn private_network() -> Result<()> {
 }
 
 /// Is a UDP port bound in this thread's network namespace?
-fn udp_bound(port: u16) -> bool {
+pub(crate) fn udp_bound(port: u16) -> bool {
     // /proc/net is the process's (its first thread's) namespace; the thread's own is
     // under thread-self.
     let needle = format!(":{port:04X} ");
@@ -216,7 +216,7 @@ fn log_file(dir: &Path, name: &str) -> Result<std::fs::File> {
     std::fs::File::create(&p).with_context(|| format!("creating {}", p.display()))
 }
 
-fn spawn(mut cmd: Command, dir: &Path, log: &str, what: &str) -> Result<Child> {
+pub(crate) fn spawn(mut cmd: Command, dir: &Path, log: &str, what: &str) -> Result<Child> {
     use std::os::unix::process::CommandExt;
     cmd.stdin(Stdio::null())
         .stdout(log_file(dir, &format!("{log}.out"))?)
@@ -226,7 +226,11 @@ fn spawn(mut cmd: Command, dir: &Path, log: &str, what: &str) -> Result<Child> {
     cmd.spawn().with_context(|| format!("starting {what}"))
 }
 
-fn wait_until(what: &str, timeout: Duration, mut ok: impl FnMut() -> Result<bool>) -> Result<()> {
+pub(crate) fn wait_until(
+    what: &str,
+    timeout: Duration,
+    mut ok: impl FnMut() -> Result<bool>,
+) -> Result<()> {
     let deadline = Instant::now() + timeout;
     while !ok()? {
         if Instant::now() > deadline {
