@@ -654,6 +654,10 @@ fn save_shot_ignores_balls_that_miss_and_slow_ones() {
         SaveShot::new().execute(&belief(&sim, a)),
         Outcome::Unable(Unable::NotAShot)
     );
+    // A long ball from 27 m: met inside the penalty area, not out where it is now.
+    place_ball(&mut sim, v2(-25.0, 0.0), v2(-3.0, 0.0));
+    let plan = SaveShot::new().plan(&belief(&sim, a)).expect("a shot");
+    assert!(plan.point.x <= -52.5 + 16.5, "{plan:?}");
     // Going away.
     place_ball(&mut sim, v2(-45.0, 0.0), v2(2.5, 0.0));
     assert_eq!(

@@ -121,8 +121,9 @@ impl Catch {
 /// [`motion::player_step`]), and takes the earliest that ends within reach. The catch
 /// is checked against the ball's position before it moves (rcssserver's
 /// `Player::catchBall` at the start of the step), so the plan compares the goalie after
-/// `j` commands with the ball after `j` steps. With no plan in reach it makes the
-/// attempt that ends nearest: a shot is never watched.
+/// `j` commands with the ball after `j` steps, at points inside our penalty area only
+/// (a catch outside is a `catch_fault`). With no plan in reach it makes the attempt
+/// that ends nearest: a shot is never watched.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SaveShot {
     /// Metres kept inside the catchable length (noise on the ball and on my dashes).
@@ -247,8 +248,13 @@ impl SaveShot {
             pos
         };
         let mut best: Option<SavePlan> = None;
+        let catching = !w.back_pass_suspected();
         for (j, &ball) in course.iter().enumerate().skip(1) {
             let j = j as u32;
+            // A catch outside our penalty area is a catch_fault: meet the ball inside.
+            if catching && !w.in_our_penalty_area(ball) {
+                continue;
+            }
             let mut options: Vec<(f64, Option<BodyCommand>)> = Vec::with_capacity(3);
             // Stand: the ball comes to me.
             options.push(((simulate(me.body, 0.0, j, j) - ball).norm(), None));
