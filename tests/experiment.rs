@@ -66,7 +66,7 @@ fn twice(tag: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
             lines.join("\n")
         );
         let rcg = only_file(&logs, "rcg");
-        out.push(std::fs::read(&rcg).expect("read rcg"));
+        out.push(without_result_stamp(std::fs::read(&rcg).expect("read rcg")));
         // Out of the way of the next run (same folder, so the same logged game_log_dir).
         std::fs::remove_file(&rcg).expect("remove rcg");
         let _ = std::fs::remove_file(only_file(&logs, "rcl"));
@@ -75,6 +75,40 @@ fn twice(tag: &str, extra: &[&str]) -> (Vec<u8>, Vec<u8>) {
     let b = out.pop().unwrap_or_default();
     let a = out.pop().unwrap_or_default();
     (a, b)
+}
+
+/// The game log's closing `(msg T 1 "(result YYYYMMDDHHMM L-vs-R)")` carries the wall
+/// clock to the minute, as rcssserver's does: two runs of one seed that straddle a minute
+/// differ there and nowhere else. The stamp's digits are blanked (to `0`) before the
+/// logs are compared.
+fn without_result_stamp(mut rcg: Vec<u8>) -> Vec<u8> {
+    let key = b"\"(result ";
+    let mut i = 0;
+    while let Some(p) = rcg[i..].windows(key.len()).position(|w| w == key) {
+        let mut j = i + p + key.len();
+        while j < rcg.len() && rcg[j].is_ascii_digit() {
+            rcg[j] = b'0';
+            j += 1;
+        }
+        i = j;
+    }
+    rcg
+}
+
+#[test]
+fn the_result_stamp_is_blanked_and_nothing_else() {
+    let a =
+        without_result_stamp(b"(show 1)\n(msg 200 1 \"(result 202612171347 A-vs-B)\")\n".to_vec());
+    let b =
+        without_result_stamp(b"(show 1)\n(msg 200 1 \"(result 202612171348 A-vs-B)\")\n".to_vec());
+    assert_eq!(a, b);
+    assert_eq!(
+        String::from_utf8(a).expect("utf8"),
+        "(show 1)\n(msg 200 1 \"(result 000000000000 A-vs-B)\")\n"
+    );
+    let c =
+        without_result_stamp(b"(show 2)\n(msg 200 1 \"(result 202612171347 A-vs-B)\")\n".to_vec());
+    assert_ne!(c, b, "a difference elsewhere still shows");
 }
 
 fn assert_same(a: &[u8], b: &[u8], what: &str) {
@@ -161,7 +195,7 @@ fn a_udp_flood_leaves_the_game_unchanged() {
             assert!(!line.contains("sent=0"), "the flood sent something: {line}");
         }
         let rcg = only_file(&logs, "rcg");
-        out.push(std::fs::read(&rcg).expect("read rcg"));
+        out.push(without_result_stamp(std::fs::read(&rcg).expect("read rcg")));
         std::fs::remove_file(&rcg).expect("remove rcg");
         let _ = std::fs::remove_file(only_file(&logs, "rcl"));
     }
