@@ -11,7 +11,6 @@
 
 use std::net::{SocketAddr, UdpSocket};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::time::{Duration, Instant};
@@ -126,19 +125,7 @@ fn run_one(exe: &Path, server: &ServerKind, cycles: u32, dir: &Path) -> Result<R
         "server::keepaway_logging=false".into(),
         "server::profile=false".into(),
     ];
-    let cmd = match server {
-        ServerKind::Embedded => {
-            let mut c = Command::new(exe);
-            c.args(["server", "--synch", "--bind", "127.0.0.1"])
-                .args(&settings);
-            c
-        }
-        ServerKind::Rcssserver(path) => {
-            let mut c = Command::new(path);
-            c.env("RCSS_CONF_DIR", &conf).args(&settings);
-            c
-        }
-    };
+    let cmd = server.command(exe, &conf, &settings);
     let mut procs = Procs { groups: Vec::new() };
     let started = Instant::now();
     procs.add("server", versus::spawn(cmd, dir, "server", "the server")?);

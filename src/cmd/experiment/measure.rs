@@ -93,8 +93,9 @@ fn play_on(frames: &[Frame]) -> Vec<&Frame> {
     out
 }
 
-/// Who touched the ball at a frame, from the counters' increase over the frame before.
-fn touchers(prev: &Frame, cur: &Frame) -> Vec<(Side, u8, bool)> {
+/// Who touched the ball at a frame, from the counters' increase over the frame before:
+/// side, uniform number, whether it was a kick, and where the player stood before it.
+pub(crate) fn touchers(prev: &Frame, cur: &Frame) -> Vec<(Side, u8, bool, (f64, f64))> {
     let mut out = Vec::new();
     for p in &cur.show.players {
         let Some(q) = prev
@@ -109,7 +110,7 @@ fn touchers(prev: &Frame, cur: &Frame) -> Vec<(Side, u8, bool)> {
             p.counts.get(k).copied().unwrap_or(0) > q.counts.get(k).copied().unwrap_or(0)
         };
         if up(KICK) || up(TACKLE) || up(CATCH) {
-            out.push((p.side, p.unum, up(KICK)));
+            out.push((p.side, p.unum, up(KICK), (q.x, q.y)));
         }
     }
     out
@@ -181,7 +182,7 @@ pub fn measure(frames: &[Frame], logs: &[PlayerLog]) -> GameMeasures {
                 team_mut(&mut m, s).passes += 1;
             }
         }
-        for (s, u, kicked) in touchers(prev, cur) {
+        for (s, u, kicked, _) in touchers(prev, cur) {
             if let Some((ps, pu)) = pending
                 && (ps, pu) != (s, u)
             {

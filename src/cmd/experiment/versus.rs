@@ -45,6 +45,25 @@ impl ServerKind {
     }
 
     /// The `--server` form, for the replay command.
+    /// The command that starts this server in synch mode on 127.0.0.1 with
+    /// `settings` (`server::NAME=VALUE`); rcssserver reads and writes its conf files in
+    /// `conf` (a private folder), never in the home directory.
+    pub(crate) fn command(&self, exe: &Path, conf: &Path, settings: &[String]) -> Command {
+        match self {
+            ServerKind::Embedded => {
+                let mut c = Command::new(exe);
+                c.args(["server", "--synch", "--bind", "127.0.0.1"])
+                    .args(settings);
+                c
+            }
+            ServerKind::Rcssserver(path) => {
+                let mut c = Command::new(path);
+                c.env("RCSS_CONF_DIR", conf).args(settings);
+                c
+            }
+        }
+    }
+
     pub fn spec(&self) -> String {
         match self {
             ServerKind::Embedded => "embedded".into(),
@@ -269,19 +288,7 @@ pub fn play(exe: &Path, gdir: &Path, g: &VersusGame) -> Result<()> {
     ]
     .into();
     let mut procs = Procs { groups: Vec::new() };
-    let server = match &g.server {
-        ServerKind::Embedded => {
-            let mut c = Command::new(exe);
-            c.args(["server", "--synch", "--bind", "127.0.0.1"])
-                .args(&settings);
-            c
-        }
-        ServerKind::Rcssserver(path) => {
-            let mut c = Command::new(path);
-            c.env("RCSS_CONF_DIR", &conf).args(&settings);
-            c
-        }
-    };
+    let server = g.server.command(exe, &conf, &settings);
     let started = Instant::now();
     procs.add("server", spawn(server, gdir, "server", "the server")?);
     wait_until(
@@ -427,20 +434,9 @@ pub fn why(frames: &[Frame], ours: Side) -> WhyMeasures {
     let sign = if ours == Side::Left { 1.0 } else { -1.0 };
     for w in frames.windows(2) {
         let (prev, cur) = (&w[0], &w[1]);
-        for p in &cur.show.players {
-            if p.side == ours || p.state == 0 {
-                continue;
-            }
-            let Some(q) = prev
-                .show
-                .players
-                .iter()
-                .find(|q| q.side == p.side && q.unum == p.unum)
-            else {
-                continue;
-            };
-            if p.counts.first() > q.counts.first() {
-                last_kick_theirs = Some((q.x, q.y));
+        for (side, _, kicked, at) in super::measure::touchers(prev, cur) {
+            if side != ours && kicked {
+                last_kick_theirs = Some(at);
             }
         }
         let scored_against = |f: &Frame| {
