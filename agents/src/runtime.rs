@@ -637,9 +637,14 @@ async fn cycle(
             comm.last_telemetry =
                 Some((cycle, t.agreement_version.clone(), t.formation.name.clone()));
         }
-        // This round's batch goes out before the `(done)` (deterministic delivery).
+        // This round's batch goes out before the `(done)` (deterministic delivery):
+        // the puts run on the bus's own thread, and this waits for them without
+        // blocking the loop. Without lockstep nothing waits on the network.
         if let Err(e) = b.end_round() {
             tracing::debug!(error = %e, "batch publish failed");
+        }
+        if b.lockstep_stats().is_some() {
+            b.flush().await;
         }
     }
     if let Some(s) = comm.say.as_mut() {

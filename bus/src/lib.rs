@@ -18,12 +18,15 @@
 //! - [`transport`]: the [`transport::Transport`] trait and the sans-io server-say
 //!   transport.
 //! - [`session`]: [`session::TeamBus`], the zenoh transport, with the agreement queryable.
+//! - `outbox` (private): the session's publishing thread, so that zenoh's blocking puts
+//!   and declarations never run on an agent's async loop.
 //! - [`router`]: an embedded zenoh router for the match command.
 //! - [`settings`]: [`settings::BusConfig`], the zenoh session configuration.
 //! - [`args`]: [`args::BusArgs`], the clap flags the player, coach and match embed.
 //! - [`messages`]: small payload types the bus itself defines (sync announcements).
 //!
-//! Invariants: the shaping core reads no clock and does no I/O; nothing received is
+//! Invariants: the shaping core reads no clock and does no I/O; a node's publishing
+//! never blocks its caller (it goes through the outbox thread, in order); nothing received is
 //! acted on before its tag, its key and its freshness are checked; no input panics.
 //! The bus knows nothing about soccer rules beyond play modes and positions.
 
@@ -35,6 +38,7 @@ pub mod error;
 pub mod freeform;
 pub mod keys;
 pub mod messages;
+mod outbox;
 pub mod replay;
 pub mod router;
 pub mod say;

@@ -11,14 +11,15 @@
 //! ```
 //!
 //! Publishing goes through the sender side of the same [`Shaper`] and is signed with the
-//! team key. The coach serves the current agreement from a queryable on
+//! team key on the caller's thread; the zenoh put itself happens on the session's
+//! publishing thread (`crate::outbox`), in order. The coach serves the current agreement from a queryable on
 //! `lockerroom/<team>/agreement`, each reply freshly signed, so a player that starts late
 //! or restarts fetches it with [`TeamBus::fetch_agreement`]. The queryable is recovery
 //! traffic between coach and player, as DESIGN.md prescribes, and is not shaped.
 //!
 //! zenoh needs a multi-thread tokio runtime: create the bus inside one.
 
-use std::collections::{BTreeMap, BTreeSet, HashMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -27,7 +28,6 @@ use config::comms::MessageKind;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use zenoh::Wait;
-use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::Locality;
 
 use crate::auth::TeamKey;
@@ -35,6 +35,7 @@ use crate::counters::{Counters, DropReason};
 use crate::envelope::{Envelope, decode_payload, encode_payload};
 use crate::error::BusError;
 use crate::keys::{Sender, TeamKeys, TeamName};
+use crate::outbox::Outbox;
 use crate::replay::DEFAULT_CYCLE_WINDOW;
 use crate::say::{SayCodec, TeamMessage};
 use crate::settings::BusConfig;
@@ -201,11 +202,11 @@ pub struct TeamBus {
     _subscriber: zenoh::pubsub::Subscriber<()>,
     rx: tokio::sync::mpsc::Receiver<Sample>,
     overflow: Arc<AtomicU64>,
-    publishers: HashMap<String, zenoh::pubsub::Publisher<'static>>,
+    outbox: Outbox,
     team_inbox: VecDeque<Heard>,
     control_inbox: VecDeque<Received>,
     served: Arc<Mutex<Option<Vec<u8>>>>,
-    queryable: Option<zenoh::query::Queryable<()>>,
+    serving: bool,
     lockstep: Option<Lockstep>,
 }
 
@@ -260,6 +261,8 @@ impl TeamBus {
             ctx: Mutex::new(SendContext::default()),
         });
         tracing::info!(team = %team, sender = %me, epoch, "joined the team bus");
+        let outbox = Outbox::start(session.clone())
+            .map_err(|e| BusError::Zenoh(format!("cannot start the publishing thread: {e}")))?;
         Ok(TeamBus {
             verifier: Verifier::new(team, key, options.replay_cycle_window),
             shaper: Shaper::new(options.shaping, me),
@@ -269,11 +272,11 @@ impl TeamBus {
             _subscriber: subscriber,
             rx,
             overflow,
-            publishers: HashMap::new(),
+            outbox,
             team_inbox: VecDeque::new(),
             control_inbox: VecDeque::new(),
             served: Arc::new(Mutex::new(None)),
-            queryable: None,
+            serving: false,
             lockstep: match (options.lockstep, me) {
                 (Some(options), Sender::Player(u)) => Some(Lockstep {
                     options,
@@ -546,34 +549,23 @@ impl TeamBus {
         self.put(key, bytes, MessageKind::Telemetry)
     }
 
+    /// Hands a sealed envelope to the publishing thread (see [`crate::outbox`]): the
+    /// caller never waits for zenoh.
     fn put(&mut self, key: String, bytes: Vec<u8>, kind: MessageKind) -> Result<(), BusError> {
-        if !self.publishers.contains_key(&key) {
-            // Sync-point traffic must not be lost to congestion; in-play traffic may be
-            // (that is the PTS model), and must never stall the agent.
-            let control = !KindSet::SAY.contains(kind) && kind != MessageKind::Telemetry;
-            let publisher = self
-                .session
-                .declare_publisher(key.clone())
-                .allowed_destination(Locality::Remote)
-                .express(true)
-                .congestion_control(if control {
-                    CongestionControl::Block
-                } else {
-                    CongestionControl::Drop
-                })
-                .priority(if control {
-                    Priority::InteractiveHigh
-                } else {
-                    Priority::DEFAULT
-                })
-                .wait()
-                .map_err(BusError::zenoh)?;
-            self.publishers.insert(key.clone(), publisher);
-        }
-        match self.publishers.get(&key) {
-            Some(p) => p.put(bytes).wait().map_err(BusError::zenoh),
-            None => Err(BusError::Zenoh(format!("no publisher for {key}"))),
-        }
+        self.outbox.put(key, bytes, kind);
+        Ok(())
+    }
+
+    /// Waits, without blocking the caller's thread, until everything published so far
+    /// is in zenoh's hands. Deterministic delivery calls it between
+    /// [`TeamBus::end_round`] and the `(done)`.
+    pub async fn flush(&self) {
+        self.outbox.flush().await;
+    }
+
+    /// Puts and declarations that failed on the publishing thread so far (each logged).
+    pub fn publish_failures(&self) -> u64 {
+        self.outbox.failed()
     }
 
     /// Publishes `agreement` and serves it from the queryable from now on (the coach).
@@ -586,33 +578,30 @@ impl TeamBus {
             Ok(mut s) => *s = Some(payload.clone()),
             Err(p) => *p.into_inner() = Some(payload.clone()),
         }
-        if self.queryable.is_none() {
+        if !self.serving {
             let signer = self.signer.clone();
             let served = self.served.clone();
             let key = self.keys.agreement();
             let reply_key = key.clone();
-            let q = self
-                .session
-                .declare_queryable(key)
-                .callback(move |query| {
-                    let payload = match served.lock() {
-                        Ok(s) => s.clone(),
-                        Err(p) => p.into_inner().clone(),
-                    };
-                    let Some(payload) = payload else { return };
-                    let sent = signer.seal(MessageKind::Agreement, payload).and_then(|b| {
-                        query
-                            .reply(reply_key.clone(), b)
-                            .wait()
-                            .map_err(BusError::zenoh)
-                    });
-                    if let Err(e) = sent {
-                        tracing::warn!(error = %e, "could not answer an agreement query");
-                    }
-                })
-                .wait()
-                .map_err(BusError::zenoh)?;
-            self.queryable = Some(q);
+            let answer: crate::outbox::Answer = Arc::new(move |query: &zenoh::query::Query| {
+                let payload = match served.lock() {
+                    Ok(s) => s.clone(),
+                    Err(p) => p.into_inner().clone(),
+                };
+                let Some(payload) = payload else { return };
+                let sent = signer.seal(MessageKind::Agreement, payload).and_then(|b| {
+                    query
+                        .reply(reply_key.clone(), b)
+                        .wait()
+                        .map_err(BusError::zenoh)
+                });
+                if let Err(e) = sent {
+                    tracing::warn!(error = %e, "could not answer an agreement query");
+                }
+            });
+            // Declared on the publishing thread, before the agreement's put below.
+            self.outbox.queryable(key, answer);
+            self.serving = true;
         }
         let size = payload.len();
         self.publish_encoded(MessageKind::Agreement, payload, size)
@@ -799,9 +788,9 @@ impl TeamBus {
         }
     }
 
-    /// Closes the session.
-    pub async fn close(self) -> Result<(), BusError> {
-        drop(self.queryable);
+    /// Closes the session, once everything published has been handed to zenoh.
+    pub async fn close(mut self) -> Result<(), BusError> {
+        self.outbox.close().await;
         self.session.close().await.map_err(BusError::zenoh)
     }
 }
