@@ -122,6 +122,11 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
         }
     };
     for job in rx {
+        let t0 = std::time::Instant::now();
+        let what = match &job {
+            Job::Put { key, .. } | Job::Queryable { key, .. } => Some(key.clone()),
+            Job::Flush(_) => None,
+        };
         match job {
             Job::Put { key, bytes, kind } => {
                 if !publishers.contains_key(&key) {
@@ -154,6 +159,17 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
             Job::Flush(tx) => {
                 let _ = tx.send(());
             }
+        }
+        let took = t0.elapsed();
+        if took > std::time::Duration::from_millis(50)
+            && let Some(key) = what
+        {
+            // What waits behind a slow put goes out late: say so.
+            tracing::warn!(
+                key,
+                took_ms = took.as_millis() as u64,
+                "a bus put held the outbox"
+            );
         }
     }
 }

@@ -941,6 +941,32 @@ impl Tree {
         }
     }
 
+    /// As [`Tree::classify_known`], reading each tested value from `get` only when the
+    /// walk reaches its test (so a caller can compute features lazily). `None` when a
+    /// value is missing (NaN) or out of its test's range: such a walk splits, and needs
+    /// the whole vector ([`Tree::classify_known`] on it gives the verdict).
+    pub fn classify_known_by(&self, mut get: impl FnMut(usize) -> f64) -> Option<(usize, f64)> {
+        let mut node = 0usize;
+        loop {
+            let n = self.nodes.get(node)?;
+            match &n.test {
+                None => {
+                    let p = n.prob.as_deref().unwrap_or(&[]);
+                    let c = max_class(p);
+                    let conf = n.conf.as_ref().and_then(|v| v.get(c)).copied();
+                    return Some((c, conf.unwrap_or(0.0)));
+                }
+                Some(t) => {
+                    let v = get(t.attr());
+                    match t.branch(v, n.children.len()) {
+                        Some(b) if !v.is_nan() => node = *n.children.get(b)? as usize,
+                        _ => return None,
+                    }
+                }
+            }
+        }
+    }
+
     pub fn leaves(&self) -> usize {
         self.nodes.iter().filter(|n| n.is_leaf()).count()
     }

@@ -555,180 +555,401 @@ const KICKABLE: f64 = 1.085;
 ///   to the left and to the right of the pass (the smallest positive and negative
 ///   `ang_p` of an opponent no further than 5 m beyond the receiver).
 pub fn f2(view: &PassView, receiver: usize, power: f64, out: &mut [f64; N_FEATURES]) {
-    out.fill(f64::NAN);
-    let Some(rk) = view.teammates.get(receiver) else {
-        return;
-    };
-    let p = view.passer;
-    let r = rk.pos;
-    let d = dist(p, r);
-    let dir = (r.1 - p.1).atan2(r.0 - p.0).to_degrees();
-    out[..8].copy_from_slice(&[
-        d,
-        norm_deg(dir - view.body),
-        dir,
-        rk.age,
-        p.0,
-        p.1,
-        r.0,
-        r.1,
-    ]);
-    // Relative measures of everyone (at most 11 + 11: stack arrays).
-    let mut opp = [Rel {
-        dist_r: 0.0,
-        dist_p: 0.0,
-        ang_p: 0.0,
-        ang_r: 0.0,
-        along: 0.0,
-        lane: 0.0,
-        age: 0.0,
-    }; 11];
-    let n_opp = view.opponents.len().min(11);
-    for (k, o) in view.opponents.iter().take(11).enumerate() {
-        opp[k] = Rel::of(p, r, o);
-    }
-    let mut mates = opp;
-    let mut n_mates = 0;
-    for (k, t) in view.teammates.iter().enumerate() {
-        if k != receiver && n_mates < 11 {
-            mates[n_mates] = Rel::of(p, r, t);
-            n_mates += 1;
+    let mut lazy = LazyF2::new(view, receiver, power);
+    lazy.all();
+    *out = lazy.out;
+}
+
+/// F2's index layout: where each group of features starts (see [`f2`]).
+const AT_OPP_NEAR_R: usize = 8;
+const AT_OPP_NEAR_LANE: usize = AT_OPP_NEAR_R + 7 * OPP_SLOTS;
+const AT_MATE_NEAR_R: usize = AT_OPP_NEAR_LANE + 7 * OPP_SLOTS;
+const AT_COUNTS: usize = AT_MATE_NEAR_R + 7 * MATE_SLOTS;
+const N_COUNTS: usize =
+    3 * RADII.len() + 2 * CONES.len() + FRONT.len() + LANES.len() + MATE_CONES.len();
+const AT_KNOWN: usize = AT_COUNTS + N_COUNTS;
+const AT_PATH: usize = AT_KNOWN + 2;
+const AT_SUMMARY: usize = AT_PATH + 2;
+const _: () = assert!(AT_SUMMARY + 9 == N_FEATURES);
+
+/// The groups F2 is computed by (each at most once per candidate).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Group {
+    Pass,
+    OppNearR,
+    OppNearLane,
+    MateNearR,
+    /// The counts of opponents (most of the counts).
+    OppCounts,
+    /// The counts of other teammates (within radii of the receiver, in the cones).
+    MateCounts,
+    Known,
+    Path,
+    /// The summaries but the nearest other teammate's distance.
+    Summary,
+    MateSummary,
+}
+
+impl Group {
+    const ALL: [Group; 10] = [
+        Group::Pass,
+        Group::OppNearR,
+        Group::OppNearLane,
+        Group::MateNearR,
+        Group::OppCounts,
+        Group::MateCounts,
+        Group::Known,
+        Group::Path,
+        Group::Summary,
+        Group::MateSummary,
+    ];
+
+    fn of(i: usize) -> Group {
+        match i {
+            _ if i < AT_OPP_NEAR_R => Group::Pass,
+            _ if i < AT_OPP_NEAR_LANE => Group::OppNearR,
+            _ if i < AT_MATE_NEAR_R => Group::OppNearLane,
+            _ if i < AT_COUNTS => Group::MateNearR,
+            _ if i < AT_KNOWN => match i - AT_COUNTS {
+                8..16 | 58.. => Group::MateCounts,
+                _ => Group::OppCounts,
+            },
+            _ if i < AT_PATH => Group::Known,
+            _ if i < AT_SUMMARY => Group::Path,
+            _ if i == AT_SUMMARY + 5 => Group::MateSummary,
+            _ => Group::Summary,
         }
     }
-    let opp = &opp[..n_opp];
-    let mates = &mates[..n_mates];
-    let mut base = 8;
-    // The nearest by a key, by insertion into a small sorted index list.
-    let nearest = |rels: &[Rel], key: fn(&Rel) -> f64, slots: usize, out: &mut [f64]| {
-        let mut idx = [0usize; 11];
-        for i in 0..rels.len() {
-            idx[i] = i;
-            let mut j = i;
-            while j > 0 && key(&rels[idx[j - 1]]) > key(&rels[idx[j]]) {
-                idx.swap(j - 1, j);
-                j -= 1;
-            }
+
+    fn bit(self) -> u16 {
+        1 << self as u16
+    }
+}
+
+const NO_REL: Rel = Rel {
+    dist_r: 0.0,
+    dist_p: 0.0,
+    ang_p: 0.0,
+    ang_r: 0.0,
+    along: 0.0,
+    lane: 0.0,
+    age: 0.0,
+};
+
+/// F2 of one candidate pass, computed a group at a time as the tree's walk asks for
+/// its values: a walk tests a dozen or so of the 174, and the costly groups (the
+/// relative measures of every player, the ball's path) are only computed when a test
+/// reads them. Every value is the one [`f2`] gives (it is this, with every group
+/// computed), so the tree's verdict is the same.
+struct LazyF2<'a> {
+    view: &'a PassView,
+    receiver: usize,
+    power: f64,
+    /// The receiver is known (without it every feature is missing).
+    valid: bool,
+    p: (f64, f64),
+    r: (f64, f64),
+    d: f64,
+    out: [f64; N_FEATURES],
+    done: u16,
+    opp: [Rel; 11],
+    n_opp: Option<usize>,
+    mates: [Rel; 11],
+    n_mates: Option<usize>,
+}
+
+impl<'a> LazyF2<'a> {
+    fn new(view: &'a PassView, receiver: usize, power: f64) -> LazyF2<'a> {
+        let rk = view.teammates.get(receiver);
+        let p = view.passer;
+        let r = rk.map_or(p, |k| k.pos);
+        LazyF2 {
+            view,
+            receiver,
+            power,
+            valid: rk.is_some(),
+            p,
+            r,
+            d: dist(p, r),
+            out: [f64::NAN; N_FEATURES],
+            done: 0,
+            opp: [NO_REL; 11],
+            n_opp: None,
+            mates: [NO_REL; 11],
+            n_mates: None,
         }
-        for s in 0..slots.min(rels.len()) {
-            rels[idx[s]].put(&mut out[7 * s..]);
+    }
+
+    /// Feature `i` (NaN when missing).
+    fn get(&mut self, i: usize) -> f64 {
+        if i >= N_FEATURES {
+            return f64::NAN;
         }
-    };
-    nearest(opp, |x| x.dist_r, OPP_SLOTS, &mut out[base..]);
-    base += 7 * OPP_SLOTS;
-    nearest(opp, |x| x.lane, OPP_SLOTS, &mut out[base..]);
-    base += 7 * OPP_SLOTS;
-    nearest(mates, |x| x.dist_r, MATE_SLOTS, &mut out[base..]);
-    base += 7 * MATE_SLOTS;
-    // The counts, in one pass over the players (the feature bench's hot loop): radii
-    // around the receiver (opponents, teammates) and the passer, the cones along the
-    // pass (to the receiver, to 5 m beyond), in front of the receiver, the lanes, the
-    // teammates' cones.
-    let counts = &mut out[base..base + 62];
-    counts.fill(0.0);
-    for x in opp {
-        for (k, rad) in RADII.iter().enumerate() {
-            if x.dist_r <= *rad {
-                counts[k] += 1.0;
-            }
-            if x.dist_p <= *rad {
-                counts[16 + k] += 1.0;
-            }
+        self.ensure(Group::of(i));
+        self.out[i]
+    }
+
+    fn all(&mut self) {
+        for g in Group::ALL {
+            self.ensure(g);
         }
-        let a = x.ang_p.abs();
-        for (k, c) in CONES.iter().enumerate() {
-            if a <= *c && x.dist_p <= d {
-                counts[24 + k] += 1.0;
-            }
-            if a <= *c && x.dist_p <= d + 5.0 {
-                counts[34 + k] += 1.0;
-            }
+    }
+
+    fn ensure(&mut self, g: Group) {
+        if !self.valid || self.done & g.bit() != 0 {
+            return;
         }
-        for (k, c) in FRONT.iter().enumerate() {
-            if x.ang_r <= *c && x.dist_r <= d {
-                counts[44 + k] += 1.0;
+        self.done |= g.bit();
+        match g {
+            Group::Pass => self.pass(),
+            Group::OppNearR => {
+                let n = self.opps();
+                nearest(
+                    &self.opp[..n],
+                    |x| x.dist_r,
+                    OPP_SLOTS,
+                    &mut self.out[AT_OPP_NEAR_R..],
+                );
             }
-        }
-        let inside = (0.0..=1.0).contains(&x.along);
-        for (k, w) in LANES.iter().enumerate() {
-            if inside && x.lane <= *w {
-                counts[50 + k] += 1.0;
+            Group::OppNearLane => {
+                let n = self.opps();
+                nearest(
+                    &self.opp[..n],
+                    |x| x.lane,
+                    OPP_SLOTS,
+                    &mut self.out[AT_OPP_NEAR_LANE..],
+                );
+            }
+            Group::MateNearR => {
+                let n = self.mates();
+                nearest(
+                    &self.mates[..n],
+                    |x| x.dist_r,
+                    MATE_SLOTS,
+                    &mut self.out[AT_MATE_NEAR_R..],
+                );
+            }
+            Group::OppCounts => self.opp_counts(),
+            Group::MateCounts => self.mate_counts(),
+            Group::Known => {
+                self.out[AT_KNOWN] = self.view.opponents.len().min(11) as f64;
+                self.out[AT_KNOWN + 1] = self.view.teammates.len() as f64;
+            }
+            Group::Path => self.path(),
+            Group::Summary => self.summary(),
+            Group::MateSummary => {
+                let n = self.mates();
+                let m = self.mates[..n]
+                    .iter()
+                    .map(|x| x.dist_r)
+                    .fold(f64::INFINITY, f64::min);
+                self.out[AT_SUMMARY + 5] = if m.is_finite() { m } else { f64::NAN };
             }
         }
     }
-    for x in mates {
-        for (k, rad) in RADII.iter().enumerate() {
-            if x.dist_r <= *rad {
-                counts[8 + k] += 1.0;
+
+    /// The relative measures of the opponents (at most 11: a stack array), once.
+    fn opps(&mut self) -> usize {
+        if let Some(n) = self.n_opp {
+            return n;
+        }
+        let n = self.view.opponents.len().min(11);
+        for (k, o) in self.view.opponents.iter().take(11).enumerate() {
+            self.opp[k] = Rel::of(self.p, self.r, o);
+        }
+        self.n_opp = Some(n);
+        n
+    }
+
+    /// The same for the other teammates, once.
+    fn mates(&mut self) -> usize {
+        if let Some(n) = self.n_mates {
+            return n;
+        }
+        let mut n = 0;
+        for (k, t) in self.view.teammates.iter().enumerate() {
+            if k != self.receiver && n < 11 {
+                self.mates[n] = Rel::of(self.p, self.r, t);
+                n += 1;
             }
         }
-        for (k, c) in MATE_CONES.iter().enumerate() {
-            if x.ang_p.abs() <= *c && x.dist_p <= d + 5.0 {
-                counts[58 + k] += 1.0;
+        self.n_mates = Some(n);
+        n
+    }
+
+    fn pass(&mut self) {
+        let (p, r) = (self.p, self.r);
+        let dir = (r.1 - p.1).atan2(r.0 - p.0).to_degrees();
+        let age = self.view.teammates[self.receiver].age;
+        self.out[..AT_OPP_NEAR_R].copy_from_slice(&[
+            self.d,
+            norm_deg(dir - self.view.body),
+            dir,
+            age,
+            p.0,
+            p.1,
+            r.0,
+            r.1,
+        ]);
+    }
+
+    /// The counts of opponents, in one pass over them: within radii of the receiver
+    /// and of the passer, in the cones along the pass (to the receiver, to 5 m
+    /// beyond), in front of the receiver, in the lanes.
+    fn opp_counts(&mut self) {
+        let n_opp = self.opps();
+        let d = self.d;
+        let counts = &mut self.out[AT_COUNTS..AT_KNOWN];
+        for k in (0..8).chain(16..58) {
+            counts[k] = 0.0;
+        }
+        for x in &self.opp[..n_opp] {
+            for (k, rad) in RADII.iter().enumerate() {
+                if x.dist_r <= *rad {
+                    counts[k] += 1.0;
+                }
+                if x.dist_p <= *rad {
+                    counts[16 + k] += 1.0;
+                }
+            }
+            let a = x.ang_p.abs();
+            for (k, c) in CONES.iter().enumerate() {
+                if a <= *c && x.dist_p <= d {
+                    counts[24 + k] += 1.0;
+                }
+                if a <= *c && x.dist_p <= d + 5.0 {
+                    counts[34 + k] += 1.0;
+                }
+            }
+            for (k, c) in FRONT.iter().enumerate() {
+                if x.ang_r <= *c && x.dist_r <= d {
+                    counts[44 + k] += 1.0;
+                }
+            }
+            let inside = (0.0..=1.0).contains(&x.along);
+            for (k, w) in LANES.iter().enumerate() {
+                if inside && x.lane <= *w {
+                    counts[50 + k] += 1.0;
+                }
             }
         }
     }
-    base += 24 + 2 * CONES.len() + FRONT.len() + LANES.len() + MATE_CONES.len();
-    out[base] = n_opp as f64;
-    out[base + 1] = view.teammates.len() as f64;
-    // The ball's path, cycle by cycle, to the receiver.
-    let v0 = (KICK_POWER_RATE * power).min(3.0);
-    let mut reach_first = 0.0;
-    let mut best_margin = f64::INFINITY;
-    for o in view.opponents.iter().take(11) {
-        let mut travelled = 0.0;
-        let mut v = v0;
-        let mut margin = f64::INFINITY;
-        let (ux, uy) = ((r.0 - p.0) / d.max(1e-9), (r.1 - p.1) / d.max(1e-9));
-        for t in 1..=60 {
-            travelled += v;
-            v *= BALL_DECAY;
-            let s = travelled.min(d);
-            let bx = (p.0 + ux * s, p.1 + uy * s);
-            let need = ((dist(bx, o.pos) - KICKABLE) / OPP_SPEED).max(0.0) + 1.0;
-            margin = margin.min(need - t as f64);
-            if travelled >= d || v < 0.05 {
-                break;
+
+    /// The counts of other teammates: within radii of the receiver, in the pass
+    /// cones (to 5 m beyond it).
+    fn mate_counts(&mut self) {
+        let n_mates = self.mates();
+        let d = self.d;
+        let counts = &mut self.out[AT_COUNTS..AT_KNOWN];
+        for k in (8..16).chain(58..62) {
+            counts[k] = 0.0;
+        }
+        for x in &self.mates[..n_mates] {
+            for (k, rad) in RADII.iter().enumerate() {
+                if x.dist_r <= *rad {
+                    counts[8 + k] += 1.0;
+                }
+            }
+            for (k, c) in MATE_CONES.iter().enumerate() {
+                if x.ang_p.abs() <= *c && x.dist_p <= d + 5.0 {
+                    counts[58 + k] += 1.0;
+                }
             }
         }
-        if margin <= 0.0 {
-            reach_first += 1.0;
-        }
-        best_margin = best_margin.min(margin);
     }
-    out[base + 2] = reach_first;
-    out[base + 3] = if best_margin.is_finite() {
-        best_margin
-    } else {
-        f64::NAN
-    };
-    base += 4;
-    let min = |it: &mut dyn Iterator<Item = f64>| {
-        let m = it.fold(f64::INFINITY, f64::min);
-        if m.is_finite() { m } else { f64::NAN }
-    };
-    out[base] = min(&mut opp.iter().map(|x| x.dist_r));
-    out[base + 1] = if opp.is_empty() {
-        f64::NAN
-    } else {
-        opp.iter().map(|x| x.dist_r).sum::<f64>() / opp.len() as f64
-    };
-    out[base + 2] = min(&mut opp.iter().map(|x| x.dist_p));
-    out[base + 3] = min(&mut opp.iter().map(|x| x.ang_p.abs()));
-    out[base + 4] = min(&mut opp
-        .iter()
-        .filter(|x| (0.0..=1.0).contains(&x.along))
-        .map(|x| x.lane));
-    out[base + 5] = min(&mut mates.iter().map(|x| x.dist_r));
-    out[base + 6] = 1.0 + view.teammates.iter().filter(|t| dist(t.pos, p) < d).count() as f64;
-    out[base + 7] = min(&mut opp
-        .iter()
-        .filter(|x| x.ang_p > 0.0 && x.dist_p <= d + 5.0)
-        .map(|x| x.ang_p));
-    out[base + 8] = min(&mut opp
-        .iter()
-        .filter(|x| x.ang_p <= 0.0 && x.dist_p <= d + 5.0)
-        .map(|x| -x.ang_p));
-    debug_assert_eq!(base + 9, N_FEATURES);
+
+    /// The ball's path, cycle by cycle, to the receiver: how many opponents could
+    /// reach it first, and the best margin.
+    fn path(&mut self) {
+        let (p, r, d) = (self.p, self.r, self.d);
+        let v0 = (KICK_POWER_RATE * self.power).min(3.0);
+        let mut reach_first = 0.0;
+        let mut best_margin = f64::INFINITY;
+        for o in self.view.opponents.iter().take(11) {
+            let mut travelled = 0.0;
+            let mut v = v0;
+            let mut margin = f64::INFINITY;
+            let (ux, uy) = ((r.0 - p.0) / d.max(1e-9), (r.1 - p.1) / d.max(1e-9));
+            for t in 1..=60 {
+                travelled += v;
+                v *= BALL_DECAY;
+                let s = travelled.min(d);
+                let bx = (p.0 + ux * s, p.1 + uy * s);
+                let need = ((dist(bx, o.pos) - KICKABLE) / OPP_SPEED).max(0.0) + 1.0;
+                margin = margin.min(need - t as f64);
+                if travelled >= d || v < 0.05 {
+                    break;
+                }
+            }
+            if margin <= 0.0 {
+                reach_first += 1.0;
+            }
+            best_margin = best_margin.min(margin);
+        }
+        self.out[AT_PATH] = reach_first;
+        self.out[AT_PATH + 1] = if best_margin.is_finite() {
+            best_margin
+        } else {
+            f64::NAN
+        };
+    }
+
+    /// The summaries (see [`f2`]) but the nearest other teammate's
+    /// ([`Group::MateSummary`]).
+    fn summary(&mut self) {
+        let n_opp = self.opps();
+        let (p, d) = (self.p, self.d);
+        let opp = &self.opp[..n_opp];
+        let min = |it: &mut dyn Iterator<Item = f64>| {
+            let m = it.fold(f64::INFINITY, f64::min);
+            if m.is_finite() { m } else { f64::NAN }
+        };
+        let out = &mut self.out[AT_SUMMARY..];
+        out[0] = min(&mut opp.iter().map(|x| x.dist_r));
+        out[1] = if opp.is_empty() {
+            f64::NAN
+        } else {
+            opp.iter().map(|x| x.dist_r).sum::<f64>() / opp.len() as f64
+        };
+        out[2] = min(&mut opp.iter().map(|x| x.dist_p));
+        out[3] = min(&mut opp.iter().map(|x| x.ang_p.abs()));
+        out[4] = min(&mut opp
+            .iter()
+            .filter(|x| (0.0..=1.0).contains(&x.along))
+            .map(|x| x.lane));
+        out[6] = 1.0
+            + self
+                .view
+                .teammates
+                .iter()
+                .filter(|t| dist(t.pos, p) < d)
+                .count() as f64;
+        out[7] = min(&mut opp
+            .iter()
+            .filter(|x| x.ang_p > 0.0 && x.dist_p <= d + 5.0)
+            .map(|x| x.ang_p));
+        out[8] = min(&mut opp
+            .iter()
+            .filter(|x| x.ang_p <= 0.0 && x.dist_p <= d + 5.0)
+            .map(|x| -x.ang_p));
+    }
+}
+
+/// The nearest `slots` of `rels` by `key` (by insertion into a small sorted index
+/// list), seven measures each, into `out`.
+fn nearest(rels: &[Rel], key: fn(&Rel) -> f64, slots: usize, out: &mut [f64]) {
+    let mut idx = [0usize; 11];
+    for i in 0..rels.len() {
+        idx[i] = i;
+        let mut j = i;
+        while j > 0 && key(&rels[idx[j - 1]]) > key(&rels[idx[j]]) {
+            idx.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    for s in 0..slots.min(rels.len()) {
+        rels[idx[s]].put(&mut out[7 * s..]);
+    }
 }
 
 /// O2 from the tree's verdict: success `+c`, failure `−c`, miss 0. The confidence is
@@ -744,10 +965,17 @@ pub fn o2(class: usize, confidence: f64) -> f64 {
 }
 
 /// h2: O2 of a pass to `view.teammates[receiver]` (F2 included; no allocation).
+///
+/// The walk reads F2 lazily (only the groups its tests reach are computed); a value
+/// the walk cannot follow (missing, or out of a test's range) sends it to the whole
+/// vector and [`Tree::classify_known`], so the verdict is always that of the full F2.
 pub fn evaluate(tree: &Tree, view: &PassView, receiver: usize, power: f64) -> f64 {
-    let mut x = [0.0; N_FEATURES];
-    f2(view, receiver, power, &mut x);
-    let (class, conf) = tree.classify_known(&x);
+    let mut lazy = LazyF2::new(view, receiver, power);
+    if let Some((class, conf)) = tree.classify_known_by(|i| lazy.get(i)) {
+        return o2(class, conf);
+    }
+    lazy.all();
+    let (class, conf) = tree.classify_known(&lazy.out);
     o2(class, conf)
 }
 
@@ -1066,6 +1294,64 @@ pub fn table4_line(chooser: Chooser, t: &PassTally) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A random view: up to 11 teammates and 11 opponents anywhere, now and then a
+    /// teammate on the passer's spot (a zero-length pass).
+    fn random_view(rng: &mut Rng) -> PassView {
+        let pt = |rng: &mut Rng| (rng.unit() * 100.0 - 50.0, rng.unit() * 64.0 - 32.0);
+        let passer = pt(rng);
+        let (n_m, n_o) = (rng.below(12), rng.below(12));
+        PassView {
+            passer,
+            body: rng.unit() * 360.0 - 180.0,
+            teammates: (0..n_m)
+                .map(|_| Known {
+                    pos: if rng.unit() < 0.02 { passer } else { pt(rng) },
+                    age: rng.below(5) as f64,
+                })
+                .collect(),
+            opponents: (0..n_o)
+                .map(|_| Known {
+                    pos: pt(rng),
+                    age: rng.below(5) as f64,
+                })
+                .collect(),
+        }
+    }
+
+    /// The lazy walk (only the groups its tests read) gives, bit for bit, the verdict
+    /// of the whole F2, on the shipped tree and on 20,000 random views; and the walks
+    /// that can be followed without the whole vector are most of the full-field ones.
+    #[test]
+    fn the_lazy_walk_gives_the_verdict_of_the_whole_f2() {
+        let h = H2::shipped().expect("the shipped tree");
+        let mut rng = Rng::new(99);
+        let (mut lazy_full, mut full) = (0, 0);
+        for case in 0..20_000 {
+            let view = random_view(&mut rng);
+            let receiver = rng.below(12);
+            let power = 30.0 + rng.unit() * 70.0;
+            let mut x = [0.0; N_FEATURES];
+            f2(&view, receiver, power, &mut x);
+            let (class, conf) = h.tree().classify_known(&x);
+            let want = o2(class, conf);
+            let got = evaluate(h.tree(), &view, receiver, power);
+            assert_eq!(
+                want.to_bits(),
+                got.to_bits(),
+                "case {case}: {got} against {want}"
+            );
+            if view.teammates.len() == 11 && view.opponents.len() == 11 && receiver < 11 {
+                full += 1;
+                lazy_full += usize::from(h.tree().classify_known_by(|i| x[i]).is_some());
+            }
+        }
+        assert!(full > 50, "{full} full-field cases");
+        assert!(
+            lazy_full * 2 > full,
+            "only {lazy_full} of {full} full-field walks went without the whole vector"
+        );
+    }
 
     fn view() -> PassView {
         PassView {
