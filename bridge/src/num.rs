@@ -110,14 +110,74 @@ pub fn write_g6(out: &mut Vec<u8>, v: f64) {
         return;
     }
     let mut digits = [0u8; 20];
-    let (n, exp) = match shortest_digits(v, &mut digits) {
+    let (n, exp) = match fast_digits(v, &mut digits) {
         Some(x) => x,
-        None => rounded_digits(v, &mut digits),
+        None => match shortest_digits(v, &mut digits) {
+            Some(x) => x,
+            None => rounded_digits(v, &mut digits),
+        },
     };
     if v < 0.0 {
         out.push(b'-');
     }
     layout_g(out, &digits[..n], exp);
+}
+
+/// Powers of ten from 1e0 to 1e22: all exact in an f64.
+const POW10_22: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// |v| rounded to 6 significant digits the quick way, when that is certainly the
+/// correct rounding: |v| × 10^(5−e) is one IEEE multiplication or division by an exact
+/// power of ten, so it is within half an ulp (below 1e-10 for a value under 10^6) of the
+/// exact product; unless its fraction is within 1e-7 of one half, rounding it rounds
+/// the exact value the same way. `None` (a near-tie, or |v| beyond 1e±17..27) leaves
+/// it to the exact paths. Digits without trailing zeros, and the decimal exponent.
+fn fast_digits(v: f64, digits: &mut [u8; 20]) -> Option<(usize, i32)> {
+    let a = v.abs();
+    // The decimal exponent from the binary one (log10(2) = 0.30103), then corrected
+    // against the scaled value below: at most one step either way.
+    let e2 = ((a.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    let mut e = (f64::from(e2) * std::f64::consts::LOG10_2).floor() as i32;
+    for _ in 0..3 {
+        let k = 5 - e;
+        let s = match k {
+            0..=22 => a * POW10_22[k as usize],
+            -22..=-1 => a / POW10_22[(-k) as usize],
+            _ => return None,
+        };
+        if s < 100_000.0 {
+            e -= 1;
+            continue;
+        }
+        if s >= 1_000_000.0 {
+            e += 1;
+            continue;
+        }
+        let floor = s.floor();
+        let frac = s - floor;
+        if (frac - 0.5).abs() < 1e-7 {
+            return None;
+        }
+        let mut m = floor as u32 + u32::from(frac > 0.5);
+        let mut exp = e;
+        if m == 1_000_000 {
+            m = 100_000;
+            exp += 1;
+        }
+        let mut n = 6;
+        for i in (0..6).rev() {
+            digits[i] = b'0' + (m % 10) as u8;
+            m /= 10;
+        }
+        while n > 1 && digits[n - 1] == b'0' {
+            n -= 1;
+        }
+        return Some((n, exp));
+    }
+    None
 }
 
 /// Shortest round-trip significant digits of |v| and the decimal exponent of the first
@@ -289,6 +349,42 @@ mod tests {
             (-1797257108.0, "-1.79726e+09"),
         ] {
             assert_eq!(g(v), s, "value {v:e}");
+        }
+    }
+
+    /// The exact paths alone, as before the quick one (the reference for it).
+    fn g_exact(v: f64) -> String {
+        let mut digits = [0u8; 20];
+        let (n, exp) = match shortest_digits(v, &mut digits) {
+            Some(x) => x,
+            None => rounded_digits(v, &mut digits),
+        };
+        let mut o = Vec::new();
+        if v < 0.0 {
+            o.push(b'-');
+        }
+        layout_g(&mut o, &digits[..n], exp);
+        String::from_utf8(o).unwrap()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(20_000))]
+        /// The quick rounding gives what the exact paths give: any finite double, and
+        /// the wire's own kind (a few decimals, near-ties such as 12.34565 included).
+        #[test]
+        fn g6_quick_path_is_exact(bits in proptest::prelude::any::<u64>(), m in -10_000_000i64..10_000_000, k in 0u32..9, mant in 1.0f64..10.0, ex in -20i32..28) {
+            let x = mant * 10f64.powi(ex);
+            if x.fract() != 0.0 {
+                proptest::prop_assert_eq!(g(x), g_exact(x), "{:e}", x);
+            }
+            let v = f64::from_bits(bits);
+            if v.is_finite() && v != 0.0 && v.fract() != 0.0 {
+                proptest::prop_assert_eq!(g(v), g_exact(v), "bits {:#x}", bits);
+            }
+            let w = m as f64 / 10f64.powi(k as i32);
+            if w != 0.0 && w.fract() != 0.0 {
+                proptest::prop_assert_eq!(g(w), g_exact(w), "{}/10^{}", m, k);
+            }
         }
     }
 

@@ -361,6 +361,37 @@ pub struct Played {
 }
 
 /// One game as `lockerroom match` plays it, for other commands (the soak).
+/// Gives the heap's free pages back to the system once a game is over. A game frees
+/// nearly all it allocated (its server thread, two routers' sessions, the supervision
+/// tasks), but glibc's malloc returns memory to the kernel only from the top of an
+/// arena, so across many games the resident size crept up while the bytes in use did
+/// not (`experiment soak`: the match process 34 → 39 MB over 200 games). `malloc_trim`
+/// (glibc's malloc(3)) releases every free page; it takes a millisecond or so, between
+/// games.
+pub fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free heap pages to the kernel; it is thread-safe
+    // (it takes each arena's lock) and touches no memory in use.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+/// The bytes the heap holds in use (allocated and not freed), kB: glibc's
+/// `mallinfo2` (arenas and mmapped blocks); `None` elsewhere.
+pub fn heap_in_use_kb() -> Option<u64> {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: mallinfo2 only reads the allocator's statistics.
+        let m = unsafe { libc::mallinfo2() };
+        Some(((m.uordblks + m.hblkhd) / 1024) as u64)
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        None
+    }
+}
+
 pub async fn play_game(args: &Args, seed: u64) -> Result<Played> {
     let left = side(&args.left_name, args.left.as_ref())?;
     let right = side(&args.right_name, args.right.as_ref())?;
@@ -874,6 +905,7 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<P
         }
     }
     tracing::info!(wall = ?start.elapsed(), cycles = result.cycles, "match over");
+    release_freed_memory();
     let mut report: Vec<String> = list
         .iter()
         .zip(&faults.outcomes)

@@ -4,7 +4,9 @@
 //!   matches back to back, each a whole `lockerroom match` (embedded server, two routers,
 //!   22 players, two coaches). While each plays, the peak resident memory (`VmHWM`) of
 //!   every child process is sampled from `/proc`; after it, this process's own
-//!   resident memory (the server and the routers live here). One CSV row per game as it
+//!   resident memory (the server and the routers live here) and the bytes its heap
+//!   holds in use (glibc's `mallinfo2`: a leak grows this, fragmentation only the
+//!   resident size). One CSV row per game as it
 //!   ends; at the end a line per process kind comparing the first and the last 50 games
 //!   (a quarter of fewer; flat means the last median within 5% of the first), and every crash
 //!   (a restart) or stall (a cycle over 1 s) is listed.
@@ -100,8 +102,8 @@ fn median(mut v: Vec<u64>) -> u64 {
     v.get(v.len() / 2).copied().unwrap_or(0)
 }
 
-/// One game's row: the children's peaks and this process's RSS.
-type Row = (Peaks, u64);
+/// One game's row: the children's peaks, this process's RSS and its heap in use.
+type Row = (Peaks, u64, u64);
 /// Picks one measure out of a row.
 type Measure = fn(&Row) -> u64;
 
@@ -141,7 +143,7 @@ pub fn soak(a: SoakArgs) -> Result<()> {
         std::fs::File::create(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     writeln!(
         csv,
-        "game,seed,score,cycles,wall_s,player_peak_kb,coach_peak_kb,match_rss_kb,restarts,max_cycle_gap_ms,missed_dones"
+        "game,seed,score,cycles,wall_s,player_peak_kb,coach_peak_kb,match_rss_kb,match_heap_kb,restarts,max_cycle_gap_ms,missed_dones"
     )?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -178,10 +180,11 @@ pub fn soak(a: SoakArgs) -> Result<()> {
             played.map(|p| (p.result, p.restarts, peaks))
         })?;
         let own = mem_kb("self").map(|m| m.1).unwrap_or(0);
+        let heap = matchup::heap_in_use_kb().unwrap_or(0);
         let gap = r.max_cycle_gap.as_millis();
         writeln!(
             csv,
-            "{},{seed},{}-{},{},{:.2},{},{},{own},{restarts},{gap},{}",
+            "{},{seed},{}-{},{},{:.2},{},{},{own},{heap},{restarts},{gap},{}",
             g + 1,
             r.score.0,
             r.score.1,
@@ -212,17 +215,18 @@ pub fn soak(a: SoakArgs) -> Result<()> {
                 r.cycles
             ));
         }
-        rows.push((peaks, own));
+        rows.push((peaks, own, heap));
         bar.inc(1);
         bar.set_message(format!("player peak {} kB, match {own} kB", peaks.player));
     }
     bar.finish_and_clear();
     // The measure: the first and the last 50 games (a quarter of fewer games).
     let window = (rows.len() / 4).clamp(1, 50);
-    let kinds: [(&str, Measure); 3] = [
+    let kinds: [(&str, Measure); 4] = [
         ("player", |r| r.0.player),
         ("coach", |r| r.0.coach),
         ("match", |r| r.1),
+        ("match_heap", |r| r.2),
     ];
     let mut flat = true;
     for (kind, f) in kinds {
