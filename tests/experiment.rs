@@ -528,3 +528,65 @@ fn bench_server_measures_both_servers() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Issue 17's soak, short: two games back to back, a CSV row each (with the match
+/// process's resident size and heap in use), a comparison line for every process
+/// kind, no crash or stall, and the closing line.
+#[test]
+fn a_short_soak_reports_every_process_kind() {
+    let _one = serial();
+    let dir = temp_dir("soak");
+    let csv = dir.join("soak.csv");
+    let args = s(&[
+        "experiment",
+        "soak",
+        "--games",
+        "2",
+        "--half-time",
+        "50",
+        "--out",
+        &path_str(&csv),
+    ]);
+    let (ok, lines) = run(&args, &[], Duration::from_secs(120));
+    assert!(ok, "soak failed:\n{}", lines.join("\n"));
+    let text = std::fs::read_to_string(&csv).expect("the soak CSV");
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows.len(), 3, "a header and two rows:\n{text}");
+    let header: Vec<&str> = rows[0].split(',').collect();
+    for row in &rows[1..] {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), header.len(), "{row}");
+        let cell = |name: &str| -> u64 {
+            let i = header.iter().position(|h| *h == name).expect(name);
+            cells[i]
+                .parse()
+                .unwrap_or_else(|_| panic!("{name} in {row}"))
+        };
+        for kb in [
+            "player_peak_kb",
+            "coach_peak_kb",
+            "match_rss_kb",
+            "match_heap_kb",
+        ] {
+            assert!(cell(kb) > 100, "{kb} measured in {row}");
+        }
+        assert_eq!(cell("cycles"), 100, "{row}");
+        assert_eq!(cell("restarts"), 0, "{row}");
+    }
+    for kind in ["player", "coach", "match", "match_heap"] {
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.starts_with(&format!("SOAK kind={kind} games=2 "))),
+            "no SOAK line for {kind}:\n{}",
+            lines.join("\n")
+        );
+    }
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("SOAK games=2 crashes_or_stalls=0 ")),
+        "{}",
+        lines.join("\n")
+    );
+}

@@ -125,8 +125,8 @@ pub fn write_g6(out: &mut Vec<u8>, v: f64) {
 
 /// Powers of ten from 1e0 to 1e22: all exact in an f64.
 const POW10_22: [f64; 23] = [
-    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-    1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
 /// |v| rounded to 6 significant digits the quick way, when that is certainly the

@@ -26,7 +26,7 @@
 //! every noise parameter off, so no two servers can agree on them: tackles and fouls
 //! (`drand(0, 1) < prob`), catches in a heterogeneous goalie's stretched catch area,
 //! and several commands from two clients in one poll (rcssserver shuffles its
-//! clients).
+//! clients): so at most one player kicks in a cycle.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -402,8 +402,20 @@ impl Scenario {
         let mut commands = Vec::new();
         for _t in 1..=cycles {
             let mut per = Vec::new();
+            let mut kicked = false;
             for p in &players {
-                per.push(commands_for(&mut d, kind, p));
+                let mut c = commands_for(&mut d, kind, p);
+                // One kick a cycle at most: rcssserver carries a kick out when it
+                // reads the command, and it reads its clients in a shuffled order, so
+                // of two kickers in one cycle which kicked first (the ball's last
+                // toucher, an offside mark set by the one and broken by the other) is
+                // its draw, not the scenario's. The draws stay as they were.
+                let kick = c.iter().any(|x| x.starts_with("(kick "));
+                if kick && kicked {
+                    c.retain(|x| !x.starts_with("(kick "));
+                }
+                kicked |= kick;
+                per.push(c);
             }
             commands.push(per);
         }

@@ -237,7 +237,11 @@ pub fn soak(a: SoakArgs) -> Result<()> {
         } else {
             last as f64 / first as f64
         };
-        flat &= (0.95..=1.05).contains(&ratio);
+        // The target is the resident size; the heap in use is printed beside it to
+        // tell a leak (it grows) from fragmentation (only the resident size grows).
+        if kind != "match_heap" {
+            flat &= (0.95..=1.05).contains(&ratio);
+        }
         println!(
             "SOAK kind={kind} games={} window={window} first_median_kb={first} last_median_kb={last} ratio={ratio:.3}",
             rows.len()
