@@ -10,7 +10,7 @@
 //!   the next sync point; prints its answer, fails if it refuses.
 //! - `coach status --team NAME [bus flags]`: prints the running coach's state.
 
-use std::net::{SocketAddr, ToSocketAddrs};
+use super::player::resolve;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -172,14 +172,6 @@ pub fn load_agreement(path: Option<&Path>) -> Result<(Agreement, String)> {
     let (origin, text) = Agreement::read_source(p).map_err(|e| anyhow!("{e}"))?;
     let a = Agreement::from_str(&text, &origin).map_err(|e| anyhow!("{e}"))?;
     Ok((a, origin))
-}
-
-fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
-    (host, port)
-        .to_socket_addrs()
-        .with_context(|| format!("resolving {host}:{port}"))?
-        .next()
-        .ok_or_else(|| anyhow!("{host}:{port} resolves to no address"))
 }
 
 async fn coach_main(a: RunArgs) -> Result<()> {

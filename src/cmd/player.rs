@@ -153,7 +153,8 @@ pub fn load_agreement(path: Option<&PathBuf>) -> Result<Agreement> {
     }
 }
 
-fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
+/// The server's address from `--host` and `--port` (the player's and the coach's).
+pub(crate) fn resolve(host: &str, port: u16) -> Result<SocketAddr> {
     (host, port)
         .to_socket_addrs()
         .with_context(|| format!("resolving {host}:{port}"))?
