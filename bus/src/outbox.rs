@@ -38,6 +38,11 @@ enum Job {
         key: String,
         answer: Answer,
     },
+    /// A publisher declared ahead of its first put.
+    Declare {
+        key: String,
+        kind: MessageKind,
+    },
     Flush(tokio::sync::oneshot::Sender<()>),
 }
 
@@ -83,6 +88,13 @@ impl Outbox {
         self.send(Job::Put { key, bytes, kind });
     }
 
+    /// Declares the publisher for `key` now, ahead of its first put: a declaration
+    /// waits on the router, and one made in the middle of play would hold up every
+    /// message queued behind it.
+    pub(crate) fn declare(&self, key: String, kind: MessageKind) {
+        self.send(Job::Declare { key, kind });
+    }
+
     /// Declares a queryable on `key` answered by `answer`, kept until the bus closes.
     pub(crate) fn queryable(&self, key: String, answer: Answer) {
         self.send(Job::Queryable { key, answer });
@@ -124,7 +136,9 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
     for job in rx {
         let t0 = std::time::Instant::now();
         let what = match &job {
-            Job::Put { key, .. } | Job::Queryable { key, .. } => Some(key.clone()),
+            Job::Put { key, .. } | Job::Queryable { key, .. } | Job::Declare { key, .. } => {
+                Some(key.clone())
+            }
             Job::Flush(_) => None,
         };
         match job {
@@ -144,6 +158,18 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
                     && let Err(e) = p.put(bytes).wait()
                 {
                     fail("put", &key, e);
+                }
+            }
+            Job::Declare { key, kind } => {
+                if let std::collections::hash_map::Entry::Vacant(slot) =
+                    publishers.entry(key.clone())
+                {
+                    match declare(session, &key, kind) {
+                        Ok(p) => {
+                            slot.insert(p);
+                        }
+                        Err(e) => fail("declare", &key, e),
+                    }
                 }
             }
             Job::Queryable { key, answer } => {

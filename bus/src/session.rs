@@ -263,6 +263,16 @@ impl TeamBus {
         tracing::info!(team = %team, sender = %me, epoch, "joined the team bus");
         let outbox = Outbox::start(session.clone())
             .map_err(|e| BusError::Zenoh(format!("cannot start the publishing thread: {e}")))?;
+        // A player's in-play publishers are declared now, on the publishing thread,
+        // not at the first message of each kind in the middle of play.
+        if let Sender::Player(_) = me {
+            for kind in MessageKind::ALL {
+                let lockstep_batch = kind == MessageKind::Batch && options.lockstep.is_some();
+                if KindSet::SAY.contains(kind) || lockstep_batch {
+                    outbox.declare(keys.for_message(me, kind), kind);
+                }
+            }
+        }
         Ok(TeamBus {
             verifier: Verifier::new(team, key, options.replay_cycle_window),
             shaper: Shaper::new(options.shaping, me),
