@@ -135,42 +135,19 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
     };
     for job in rx {
         let t0 = std::time::Instant::now();
-        let what = match &job {
-            Job::Put { key, .. } | Job::Queryable { key, .. } | Job::Declare { key, .. } => {
-                Some(key.clone())
-            }
-            Job::Flush(_) => None,
-        };
-        match job {
+        // Each job gives back the key it was for (to name it if it was slow).
+        let key = match job {
             Job::Put { key, bytes, kind } => {
-                if !publishers.contains_key(&key) {
-                    match declare(session, &key, kind) {
-                        Ok(p) => {
-                            publishers.insert(key.clone(), p);
-                        }
-                        Err(e) => {
-                            fail("declare", &key, e);
-                            continue;
-                        }
-                    }
-                }
-                if let Some(p) = publishers.get(&key)
+                if let Some(p) = publisher(&mut publishers, session, &key, kind, &fail)
                     && let Err(e) = p.put(bytes).wait()
                 {
                     fail("put", &key, e);
                 }
+                key
             }
             Job::Declare { key, kind } => {
-                if let std::collections::hash_map::Entry::Vacant(slot) =
-                    publishers.entry(key.clone())
-                {
-                    match declare(session, &key, kind) {
-                        Ok(p) => {
-                            slot.insert(p);
-                        }
-                        Err(e) => fail("declare", &key, e),
-                    }
-                }
+                publisher(&mut publishers, session, &key, kind, &fail);
+                key
             }
             Job::Queryable { key, answer } => {
                 match session
@@ -181,15 +158,15 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
                     Ok(q) => queryables.push(q),
                     Err(e) => fail("queryable", &key, e),
                 }
+                key
             }
             Job::Flush(tx) => {
                 let _ = tx.send(());
+                continue;
             }
-        }
+        };
         let took = t0.elapsed();
-        if took > std::time::Duration::from_millis(50)
-            && let Some(key) = what
-        {
+        if took > std::time::Duration::from_millis(50) {
             // What waits behind a slow put goes out late: say so.
             tracing::warn!(
                 key,
@@ -198,6 +175,28 @@ fn run(session: &zenoh::Session, rx: std::sync::mpsc::Receiver<Job>, failed: &At
             );
         }
     }
+}
+
+/// The publisher for `key`, declared on first use (a failure is counted and logged).
+fn publisher<'a>(
+    publishers: &'a mut HashMap<String, zenoh::pubsub::Publisher<'static>>,
+    session: &zenoh::Session,
+    key: &str,
+    kind: MessageKind,
+    fail: &impl Fn(&str, &str, zenoh::Error),
+) -> Option<&'a zenoh::pubsub::Publisher<'static>> {
+    if !publishers.contains_key(key) {
+        match declare(session, key, kind) {
+            Ok(p) => {
+                publishers.insert(key.to_owned(), p);
+            }
+            Err(e) => {
+                fail("declare", key, e);
+                return None;
+            }
+        }
+    }
+    publishers.get(key)
 }
 
 fn declare(

@@ -12,8 +12,8 @@
 //!
 //! Publishing goes through the sender side of the same [`Shaper`] and is signed with the
 //! team key on the caller's thread; the zenoh put itself happens on the session's
-//! publishing thread (`crate::outbox`), in order. The coach serves the current agreement from a queryable on
-//! `lockerroom/<team>/agreement`, each reply freshly signed, so a player that starts late
+//! publishing thread (`crate::outbox`), in order. The coach serves the current
+//! agreement from a queryable on `lockerroom/<team>/agreement`, each reply freshly signed, so a player that starts late
 //! or restarts fetches it with [`TeamBus::fetch_agreement`]. The queryable is recovery
 //! traffic between coach and player, as DESIGN.md prescribes, and is not shaped.
 //!
@@ -383,7 +383,7 @@ impl TeamBus {
         let bytes = self.signer.seal(kind, payload)?;
         match self.lockstep.as_mut() {
             Some(l) if KindSet::SAY.contains(kind) => l.outbox.push((key, bytes)),
-            _ => self.put(key, bytes, kind)?,
+            _ => self.put(key, bytes, kind),
         }
         Ok(Outcome::Sent)
     }
@@ -405,7 +405,8 @@ impl TeamBus {
         let bytes = self
             .signer
             .seal(MessageKind::Batch, encode_payload(&batch)?)?;
-        self.put(key, bytes, MessageKind::Batch)
+        self.put(key, bytes, MessageKind::Batch);
+        Ok(())
     }
 
     /// Deterministic delivery: waits until every teammate's batch of the previous round
@@ -556,14 +557,14 @@ impl TeamBus {
         let bytes = self
             .signer
             .seal(MessageKind::Telemetry, encode_payload(payload)?)?;
-        self.put(key, bytes, MessageKind::Telemetry)
+        self.put(key, bytes, MessageKind::Telemetry);
+        Ok(())
     }
 
     /// Hands a sealed envelope to the publishing thread (see [`crate::outbox`]): the
     /// caller never waits for zenoh.
-    fn put(&mut self, key: String, bytes: Vec<u8>, kind: MessageKind) -> Result<(), BusError> {
+    fn put(&mut self, key: String, bytes: Vec<u8>, kind: MessageKind) {
         self.outbox.put(key, bytes, kind);
-        Ok(())
     }
 
     /// Waits, without blocking the caller's thread, until everything published so far

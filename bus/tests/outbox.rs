@@ -4,7 +4,8 @@
 //! (blocking congestion control) published in one burst, without a pause, arrive all
 //! and in the order sent, and the agreement queryable declared on that thread answers.
 
-use std::net::TcpListener;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use bus::{
@@ -15,20 +16,11 @@ use config::comms::MessageKind;
 
 const MESSAGES: u32 = 500;
 
-fn free_port() -> u16 {
-    let l = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
-    l.local_addr().expect("local addr").port()
-}
-
 #[test]
 fn a_burst_goes_out_whole_and_in_order_and_the_queryable_answers() {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("tokio runtime");
+    let rt = common::runtime();
     rt.block_on(async {
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let router = bus::router::start(&ep).await.expect("router");
         let config = BusConfig::client(ep.clone());
         let key = || TeamKey::from_bytes(b"outbox-test-team-key-0123456789").expect("key");

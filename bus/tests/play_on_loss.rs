@@ -3,7 +3,8 @@
 //! measure is the team messages of play_on, so this sends those, 2000 of them, one a
 //! cycle, and counts what the receiver is given.
 
-use std::net::TcpListener;
+mod common;
+
 use std::time::{Duration, Instant};
 
 use bus::{
@@ -13,11 +14,6 @@ use bus::{
 use config::comms::{ProfileName, ShapingParams};
 
 const MESSAGES: u32 = 2000;
-
-fn free_port() -> u16 {
-    let l = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
-    l.local_addr().expect("local addr").port()
-}
 
 fn shaping(q: f64) -> ShapingConfig {
     let p = ShapingParams {
@@ -32,13 +28,9 @@ fn shaping(q: f64) -> ShapingConfig {
 /// Sends MESSAGES ball reports in play_on from player 9 to player 10 over a router,
 /// both shaped with arrival probability `q`; returns (delivered, received).
 fn run(q: f64) -> (u64, u64) {
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("tokio runtime");
+    let rt = common::runtime();
     rt.block_on(async {
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let router = bus::router::start(&ep).await.expect("router");
         let config = BusConfig::client(ep.clone());
         let open = |me: u8| {

@@ -8,8 +8,9 @@
 //! started it ([`ChildGuard`]), endpoints are explicit tcp/127.0.0.1 ports picked free,
 //! and multicast scouting is off.
 
+mod common;
+
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -61,19 +62,6 @@ fn formation() -> TestFormation {
         name: "3-4-3".to_owned(),
         effective_cycle: 3000,
     }
-}
-
-fn runtime() -> tokio::runtime::Runtime {
-    tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-        .expect("tokio runtime")
-}
-
-fn free_port() -> u16 {
-    let l = TcpListener::bind("127.0.0.1:0").expect("bind 127.0.0.1:0");
-    l.local_addr().expect("local addr").port()
 }
 
 fn unum(n: u8) -> Unum {
@@ -172,10 +160,10 @@ fn ensure(cond: bool, what: impl Into<String>) -> Result<(), String> {
 /// The coach publishes an agreement; a player in another process receives and validates
 /// it. The coach waits on zenoh's matching status before its first publication.
 fn agreement_crosses_processes() -> Result<(), String> {
-    let rt = runtime();
+    let rt = common::runtime();
     rt.block_on(async {
         let team = "alpha";
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let mut coach = open(
             &BusConfig::peer_listening(&ep),
             team,
@@ -223,10 +211,10 @@ fn agreement_crosses_processes() -> Result<(), String> {
 /// The coach serves the agreement before the player exists; the late player fetches it
 /// from the queryable.
 fn late_joiner_fetches_the_agreement() -> Result<(), String> {
-    let rt = runtime();
+    let rt = common::runtime();
     rt.block_on(async {
         let team = "beta";
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let mut coach = open(
             &BusConfig::peer_listening(&ep),
             team,
@@ -258,10 +246,10 @@ fn late_joiner_fetches_the_agreement() -> Result<(), String> {
 /// coach: agreements, formations, ball messages) and then replays a genuine formation it
 /// overheard 5 times. The player acts only on the genuine one and counts the rest.
 fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
-    let rt = runtime();
+    let rt = common::runtime();
     rt.block_on(async {
         let team = "gamma";
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let t0 = Instant::now();
         let router = bus::router::start(&ep).await.map_err(|e| e.to_string())?;
         // zenoh's router would sleep its 500 ms scouting delay; with scouting off we skip it.
@@ -360,10 +348,10 @@ fn forgeries_and_replays_are_counted_and_ignored() -> Result<(), String> {
 /// are heard one cycle after they were said, only within 50 m (positions from the
 /// envelope and the receiver's context), and only the say codec's kinds during play.
 fn rcss_shaping_over_zenoh() -> Result<(), String> {
-    let rt = runtime();
+    let rt = common::runtime();
     rt.block_on(async {
         let team = "delta";
-        let ep = format!("tcp/127.0.0.1:{}", free_port());
+        let ep = common::free_endpoint();
         let rcss = || BusOptions::new(ShapingConfig::profile(ProfileName::Rcss).with_seed(3));
         let t = || TeamName::new(team).expect("team");
         let mut a = TeamBus::open(
@@ -455,7 +443,7 @@ fn child(role: &str) -> i32 {
     let team = std::env::var(TEAM).expect("team");
     let k = std::env::var(KEY).expect("key");
     let cfg = child_config();
-    let rt = runtime();
+    let rt = common::runtime();
     let r: Result<(), String> = rt.block_on(async {
         match role {
             "player" => {

@@ -377,21 +377,6 @@ pub fn release_freed_memory() {
     }
 }
 
-/// The bytes the heap holds in use (allocated and not freed), kB: glibc's
-/// `mallinfo2` (arenas and mmapped blocks); `None` elsewhere.
-pub fn heap_in_use_kb() -> Option<u64> {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        // SAFETY: mallinfo2 only reads the allocator's statistics.
-        let m = unsafe { libc::mallinfo2() };
-        Some(((m.uordblks + m.hblkhd) / 1024) as u64)
-    }
-    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-    {
-        None
-    }
-}
-
 pub async fn play_game(args: &Args, seed: u64) -> Result<Played> {
     let left = side(&args.left_name, args.left.as_ref())?;
     let right = side(&args.right_name, args.right.as_ref())?;

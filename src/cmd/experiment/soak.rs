@@ -97,6 +97,21 @@ fn sample(peaks: &mut Peaks, me: u32) {
     }
 }
 
+/// The bytes the heap holds in use (allocated and not freed), kB: glibc's
+/// `mallinfo2` (arenas and mmapped blocks); `None` elsewhere.
+fn heap_in_use_kb() -> Option<u64> {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: mallinfo2 only reads the allocator's statistics.
+        let m = unsafe { libc::mallinfo2() };
+        Some(((m.uordblks + m.hblkhd) / 1024) as u64)
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        None
+    }
+}
+
 fn median(mut v: Vec<u64>) -> u64 {
     v.sort_unstable();
     v.get(v.len() / 2).copied().unwrap_or(0)
@@ -180,7 +195,7 @@ pub fn soak(a: SoakArgs) -> Result<()> {
             played.map(|p| (p.result, p.restarts, peaks))
         })?;
         let own = mem_kb("self").map(|m| m.1).unwrap_or(0);
-        let heap = matchup::heap_in_use_kb().unwrap_or(0);
+        let heap = heap_in_use_kb().unwrap_or(0);
         let gap = r.max_cycle_gap.as_millis();
         writeln!(
             csv,
@@ -222,14 +237,17 @@ pub fn soak(a: SoakArgs) -> Result<()> {
     bar.finish_and_clear();
     // The measure: the first and the last 50 games (a quarter of fewer games).
     let window = (rows.len() / 4).clamp(1, 50);
-    let kinds: [(&str, Measure); 4] = [
-        ("player", |r| r.0.player),
-        ("coach", |r| r.0.coach),
-        ("match", |r| r.1),
-        ("match_heap", |r| r.2),
+    // The target is the resident size; the heap in use is printed beside it to tell a
+    // leak (it grows) from fragmentation (only the resident size grows): (kind, measure,
+    // judged).
+    let kinds: [(&str, Measure, bool); 4] = [
+        ("player", |r| r.0.player, true),
+        ("coach", |r| r.0.coach, true),
+        ("match", |r| r.1, true),
+        ("match_heap", |r| r.2, false),
     ];
     let mut flat = true;
-    for (kind, f) in kinds {
+    for (kind, f, judged) in kinds {
         let first = median(rows.iter().take(window).map(f).collect());
         let last = median(rows.iter().rev().take(window).map(f).collect());
         let ratio = if first == 0 {
@@ -237,9 +255,7 @@ pub fn soak(a: SoakArgs) -> Result<()> {
         } else {
             last as f64 / first as f64
         };
-        // The target is the resident size; the heap in use is printed beside it to
-        // tell a leak (it grows) from fragmentation (only the resident size grows).
-        if kind != "match_heap" {
+        if judged {
             flat &= (0.95..=1.05).contains(&ratio);
         }
         println!(
