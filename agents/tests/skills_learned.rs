@@ -103,3 +103,67 @@ fn the_heading_is_turn_ang_from_the_ball_direction_and_f1_needs_history() {
     // One decision only: the distance 250 ms back is not known yet.
     assert_eq!(f1(&w), None);
 }
+
+/// Where a dash leaves me and my velocity after it (rcssserver's player step).
+fn step_after(w: &WorldState, pos: Vec2, vel: Vec2, power: f64, dir: f64) -> (Vec2, Vec2) {
+    let me = w.me();
+    let sp = &w.params().server;
+    let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
+    let mut acc = e.accel;
+    if acc.norm() > sp.player_accel_max {
+        acc *= sp.player_accel_max / acc.norm();
+    }
+    let mut v = vel + acc;
+    if v.norm() > me.ptype.player_speed_max {
+        v *= me.ptype.player_speed_max / v.norm();
+    }
+    (pos + v, v * me.ptype.player_decay)
+}
+
+/// The nearest some dash (every 15 degrees, four powers, or none) brings me to `ball`
+/// a cycle after the state `(pos, vel)`.
+fn nearest_next(w: &WorldState, pos: Vec2, vel: Vec2, ball: Vec2) -> f64 {
+    let mut best = (ball - step_after(w, pos, vel, 0.0, 0.0).0).norm();
+    for k in 0..24 {
+        for share in [0.25, 0.5, 0.75, 1.0] {
+            let p = step_after(w, pos, vel, 100.0 * share, -180.0 + 15.0 * f64::from(k)).0;
+            best = best.min((ball - p).norm());
+        }
+    }
+    best
+}
+
+#[test]
+fn the_final_dash_does_not_let_a_fast_ball_jump_over_me() {
+    // The ball comes straight at me at 2.8 m a cycle and will be 1.9 m ahead next
+    // cycle: no dash makes it kickable then, and the dash that brings me nearest to it
+    // (forward) would leave me where it jumps over me the cycle after.
+    let me = Vec2::new(-45.0, 0.0);
+    let w = with_ball(me, 0.0, Vec2::new(-40.3, 0.0), Vec2::new(-2.8, 0.0));
+    let reach =
+        w.me().ptype.player_size + w.params().server.ball_size + w.me().ptype.kickable_margin;
+    let (ball_next, _) = w.ball_future(1).unwrap();
+    let (ball_after, _) = w.ball_future(2).unwrap();
+    assert!(
+        (ball_next - me).norm() > reach + 0.6,
+        "not kickable next cycle"
+    );
+    let (greedy, greedy_vel) = step_after(&w, me, Vec2::zeros(), 100.0, 0.0);
+    assert!(
+        nearest_next(&w, greedy, greedy_vel, ball_after) > reach,
+        "the setting must be one where the greedy dash fails"
+    );
+    let Outcome::Act {
+        body: BodyCommand::Dash { power, dir },
+        ..
+    } = RunHeading::new(0.0).execute(&w)
+    else {
+        panic!("expected a dash");
+    };
+    let (p1, v1) = step_after(&w, me, Vec2::zeros(), power, dir);
+    let d2 = nearest_next(&w, p1, v1, ball_after);
+    assert!(
+        d2 <= reach,
+        "after dash {power} at {dir} the ball is {d2} m off the cycle after (reach {reach})"
+    );
+}

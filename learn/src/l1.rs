@@ -517,17 +517,39 @@ impl Layer for Interception {
     type Example = Trial;
 
     /// The saves, with their features and the TurnAng that worked (the paper trains on
-    /// the defender's successful random actions).
+    /// the defender's successful random actions), each followed by its mirror image.
+    ///
+    /// The mirror is ours: a save seen from the other side of my body's axis is a
+    /// save too, with BallAng and TurnAng negated and the distances the same. The
+    /// physics is symmetric under that reflection (rcssserver's noise is uniform about
+    /// zero and its quantization rounds to the nearest step), and the goal does not
+    /// enter the label (a save is the ball coming kickable). So every save is two
+    /// examples of one function; h1 sees each and learns it odd in BallAng. With k
+    /// saves it trains on 2k rows.
     fn training_set(examples: &[Trial]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         for t in examples {
-            if let (Outcome::Save, Some(f), Some(a)) = (t.outcome, t.features, t.turn_ang) {
+            if let (true, Some(f), Some(a)) = (t.is_example(), t.features, t.turn_ang) {
                 xs.push(f.to_array().to_vec());
                 ys.push(vec![a]);
+                xs.push(vec![f.ball_dist, -f.ball_ang, f.ball_dist_prev]);
+                ys.push(vec![-a]);
             }
         }
         (xs, ys)
+    }
+
+    /// The saves with features: the paper's training examples (each is two rows).
+    fn example_count(examples: &[Trial]) -> usize {
+        examples.iter().filter(|t| t.is_example()).count()
+    }
+}
+
+impl Trial {
+    /// A save with its features and TurnAng: one training example.
+    pub fn is_example(&self) -> bool {
+        self.outcome == Outcome::Save && self.features.is_some() && self.turn_ang.is_some()
     }
 }
 
@@ -769,8 +791,9 @@ mod tests {
             ..t.clone()
         };
         let (xs, ys) = Interception::training_set(&[t.clone(), goal]);
-        assert_eq!(xs, vec![vec![12.5, -3.0, 17.25]]);
-        assert_eq!(ys, vec![vec![shot.random_turn]]);
+        // The save and its mirror image; the goal is left out.
+        assert_eq!(xs, vec![vec![12.5, -3.0, 17.25], vec![12.5, 3.0, 17.25]]);
+        assert_eq!(ys, vec![vec![shot.random_turn], vec![-shot.random_turn]]);
         let mut row = t.to_row();
         row[2] = Value::Text("maybe".into());
         assert!(

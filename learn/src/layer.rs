@@ -34,6 +34,13 @@ pub trait Layer {
     /// T_i: the (features, outputs) pairs to learn from.
     fn training_set(examples: &[Self::Example]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>);
 
+    /// How many training examples these records are, as the paper counts them (a
+    /// layer whose T_i makes more than one row of a record, as L1's mirror does,
+    /// says so here). By default, the rows.
+    fn example_count(examples: &[Self::Example]) -> usize {
+        Self::training_set(examples).0.len()
+    }
+
     /// What a model file must be for this layer.
     fn expect() -> Expect<'static> {
         Expect {
@@ -117,7 +124,7 @@ pub fn fit<L: Layer>(
         outputs: L::OUTPUTS.iter().map(|s| s.to_string()).collect(),
         provenance: Provenance {
             dataset_hash: dataset_hash.to_owned(),
-            examples: report.examples as u64,
+            examples: L::example_count(examples) as u64,
             seed,
             method: method.clone(),
             lockerroom_version: lockerroom_version.to_owned(),

@@ -117,37 +117,73 @@ impl RunHeading {
 /// [`final_dash`] (metres: about what one cycle of closing speed covers).
 const FINAL_APPROACH: f64 = 3.0;
 
-/// The last cycle or two of the run: the dash (any direction rcssserver 19 allows,
-/// every 15 degrees, and power) that leaves me nearest the ball's next position,
-/// keeping the body on h1's heading. A straight run only reaches balls that pass
-/// within the kickable area of its line; this takes the ones passing a little wide.
+/// The dashes [`final_dash`] chooses from: every direction rcssserver 19 allows
+/// (`dash_angle_step`, 15 degrees here) at four powers.
+fn final_dash_choices(max_power: f64) -> impl Iterator<Item = (f64, f64)> {
+    (0..24).flat_map(move |k| {
+        let dir = -180.0 + 15.0 * f64::from(k);
+        [0.25, 0.5, 0.75, 1.0].map(|share| (share * max_power, dir))
+    })
+}
+
+/// The last cycles of the run: the dash (any direction rcssserver 19 allows, every 15
+/// degrees, and power) that makes the ball kickable at the end of this cycle, or, when
+/// none does, the one after which some dash makes it kickable the cycle after (the
+/// nearest approach over the two cycles when neither can). The body stays on h1's
+/// heading. A straight run only reaches balls that pass within the kickable area of
+/// its line; and the ball, coming at 2 to 3 m a cycle, can cross the kickable area
+/// (2.17 m wide) between two cycle ends: rcssserver only looks at cycle ends, so the
+/// nearest position this cycle can leave me where the ball jumps over me the next.
 fn final_dash(w: &WorldState, ball_next: crate::world::Vec2) -> BodyCommand {
     let me = w.me();
     let sp = &w.params().server;
-    let drift = me.pos + me.vel;
-    let mut best = (
+    let reach = me.ptype.player_size + sp.ball_size + me.ptype.kickable_margin;
+    let ball_after = w.ball_future(2).map(|(p, _)| p);
+    // Where a dash leaves me and my velocity after it (rcssserver's player step:
+    // accel capped at player_accel_max, speed capped, then decay).
+    let step = |pos: crate::world::Vec2, vel: crate::world::Vec2, power: f64, dir: f64| {
+        let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
+        let mut acc = e.accel;
+        if acc.norm() > sp.player_accel_max {
+            acc *= sp.player_accel_max / acc.norm();
+        }
+        let mut v = vel + acc;
+        if v.norm() > me.ptype.player_speed_max {
+            v *= me.ptype.player_speed_max / v.norm();
+        }
+        (pos + v, v * me.ptype.player_decay)
+    };
+    let mut best: Option<(BodyCommand, (u8, f64))> = None;
+    for (power, dir) in final_dash_choices(sp.max_dash_power) {
+        let (p1, v1) = step(me.pos, me.vel, power, dir);
+        let d1 = (ball_next - p1).norm();
+        // Lexicographic: kickable now, then kickable the cycle after, then nearest.
+        let score = if d1 <= reach {
+            (0, d1)
+        } else if let Some(b2) = ball_after {
+            let d2 = final_dash_choices(sp.max_dash_power)
+                .chain(std::iter::once((0.0, 0.0)))
+                .map(|(p2, dir2)| (b2 - step(p1, v1, p2, dir2).0).norm())
+                .fold(f64::INFINITY, f64::min);
+            if d2 <= reach {
+                (1, d1)
+            } else {
+                (2, d1.min(d2))
+            }
+        } else {
+            (2, d1)
+        };
+        if best.as_ref().is_none_or(|(_, s)| score < *s) {
+            best = Some((BodyCommand::Dash { power, dir }, score));
+        }
+    }
+    best.map_or(
         BodyCommand::Dash {
             power: 0.0,
             dir: 0.0,
         },
-        (ball_next - drift).norm(),
-    );
-    for k in 0..24 {
-        let dir = -180.0 + 15.0 * f64::from(k);
-        for share in [0.25, 0.5, 0.75, 1.0] {
-            let power = share * sp.max_dash_power;
-            let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
-            let mut acc = e.accel;
-            if acc.norm() > sp.player_accel_max {
-                acc *= sp.player_accel_max / acc.norm();
-            }
-            let d = (ball_next - (drift + acc)).norm();
-            if d < best.1 {
-                best = (BodyCommand::Dash { power, dir }, d);
-            }
-        }
-    }
-    best.0
+        |(c, _)| c,
+    )
 }
 
 impl Skill for RunHeading {

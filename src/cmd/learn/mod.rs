@@ -439,7 +439,7 @@ pub(crate) fn bar(len: u64, what: &str) -> ProgressBar {
 
 fn meta(seed: u64, params: &ScenarioParams, sc: &Scenario, trials: &[Trial]) -> DatasetMeta {
     let t = Tally::of(trials);
-    let examples = Interception::training_set(trials).0.len() as u64;
+    let examples = Interception::example_count(trials) as u64;
     DatasetMeta {
         format: String::new(),
         version: 0,
@@ -530,7 +530,7 @@ fn train(
     let d = Dataset::read(dir, STEM)?;
     let trials = trials_of(&d, dir)?;
     let picked = first_examples(&trials, examples.unwrap_or(usize::MAX));
-    let n = Interception::training_set(&picked).0.len();
+    let n = Interception::example_count(&picked);
     if n == 0 {
         bail!("{}: no saves with features to train on", dir.display());
     }
@@ -546,7 +546,7 @@ fn train(
     h.model().save(out)?;
     println!(
         "TRAINED examples={} epochs={} rmse={:.2}deg seed={seed} out={}",
-        report.examples,
+        h.model().provenance.examples,
         report.epochs,
         report.rmse,
         out.display()
@@ -562,10 +562,7 @@ fn first_examples(trials: &[Trial], k: usize) -> Vec<Trial> {
         if n >= k {
             break;
         }
-        if !Interception::training_set(std::slice::from_ref(t))
-            .0
-            .is_empty()
-        {
+        if t.is_example() {
             n += 1;
         }
         v.push(t.clone());
@@ -616,7 +613,7 @@ async fn table3(
         let got = sc
             .run(&shots, &Policy::Random, trials.len() as u64, &quiet)
             .await?;
-        saves += Interception::training_set(&got).0.len();
+        saves += Interception::example_count(&got);
         trials.extend(got);
         pb.set_position(saves.min(most) as u64);
     }
@@ -661,10 +658,18 @@ async fn table3(
     let tests = Shot::list(&params, seed, TEST_STREAM, test_shots);
     let pb = bar((test_shots * (nets.len() + 1)) as u64, "testing");
     let analytic = sc.run(&tests, &Policy::Analytic, 0, &pb).await?;
+    if let Some(dir) = keep {
+        dataset(meta(seed, &params, &sc, &analytic), &analytic)?
+            .write(dir, &format!("{STEM}-test-analytic"))?;
+    }
     let analytic = Tally::of(&analytic);
     let mut rows = Vec::new();
     for (k, h) in &nets {
         let got = sc.run(&tests, &Policy::Learned(h.clone()), 0, &pb).await?;
+        if let Some(dir) = keep {
+            dataset(meta(seed, &params, &sc, &got), &got)?
+                .write(dir, &format!("{STEM}-test-{k}"))?;
+        }
         let paper = PAPER_TABLE3
             .iter()
             .find(|(n, _)| *n as usize == *k)
