@@ -766,9 +766,26 @@ fn common_settings() -> Vec<String> {
     .collect()
 }
 
-/// The real server, on its fixed ports (in the private namespace).
-fn run_rcssserver(bin: &Path, conf: &Path, sc: &Scenario) -> Result<Run> {
-    let log = conf.join(format!("rcssserver-s{}.log", sc.seed));
+/// The real server, on its fixed ports (in the private namespace), in a conf folder
+/// of its own that it creates afresh.
+///
+/// Fresh, because rcssserver 19 plays differently when it reads a `server.conf`
+/// than when it writes one: reading `server::player_size` (likewise `ball_size`,
+/// `kickable_margin`, `control_radius`) goes through a setter that subtracts the
+/// old value from the derived `kickable_area` and `control_radius_width` and adds
+/// the new one (serverparam.cpp, `setPlayerSize`), which leaves them an ulp or so off
+/// the defaults' sum. With the conf folder of the scenario before, seed 32 differed
+/// at a kick-off clearing on a player at the circle's edge (velocity kept or zeroed);
+/// bisecting the file's lines found `player_size` alone does it. Writing a fresh
+/// folder, rcssserver parses only the command line, as the embedded server models.
+fn run_rcssserver(bin: &Path, conf_root: &Path, sc: &Scenario) -> Result<Run> {
+    let conf = conf_root.join(format!("s{}", sc.seed));
+    if conf.exists() {
+        std::fs::remove_dir_all(&conf).with_context(|| format!("clearing {}", conf.display()))?;
+    }
+    std::fs::create_dir_all(&conf).with_context(|| format!("creating {}", conf.display()))?;
+    let conf = conf.as_path();
+    let log = conf.join("rcssserver.log");
     let log_file = std::fs::File::create(&log)?;
     let mut child = Command::new(bin)
         .args(common_settings())
