@@ -899,9 +899,12 @@ pub fn compare(reference: &Run, ours: &Run, scope: Scope) -> Diff {
     d
 }
 
-/// Every client's messages in scope, by (client, time). The players' says that the
-/// trainer hears are sorted: rcssserver reads its clients in a shuffled order each
-/// poll, so says of one cycle reach the trainer in a random order.
+/// Every client's messages in scope, by (client, time). What the trainer hears in a
+/// cycle is put in one order: in the slots its hears took, the referee's calls first
+/// (in the order they came) and then the players' says, sorted. rcssserver reads its
+/// clients in a shuffled order each poll and carries a say, and a kick with the call
+/// it may bring (an offside), out as it reads them, so of one cycle's says and such
+/// calls which reach the trainer first is its draw (seed 87: an offside and a say).
 fn by_cycle(r: &Run, scope: Scope) -> std::collections::BTreeMap<(usize, u32), Vec<&str>> {
     let mut m: std::collections::BTreeMap<(usize, u32), Vec<&str>> = Default::default();
     for (c, t, s) in &r.heard {
@@ -911,15 +914,25 @@ fn by_cycle(r: &Run, scope: Scope) -> std::collections::BTreeMap<(usize, u32), V
     }
     for ((c, _), v) in m.iter_mut() {
         if *c == 0 {
-            let says: Vec<usize> = (0..v.len()).filter(|&k| v[k].contains(" (p \"")).collect();
-            let mut sorted: Vec<&str> = says.iter().map(|&k| v[k]).collect();
-            sorted.sort_unstable();
-            for (k, s) in says.into_iter().zip(sorted) {
-                v[k] = s;
-            }
+            canonical_hears(v);
         }
     }
     m
+}
+
+/// The trainer's hears of one cycle in their canonical order (see [`by_cycle`]).
+fn canonical_hears(v: &mut [&str]) {
+    let is_say = |s: &str| s.starts_with("(hear ") && s.contains(" (p \"");
+    let is_call = |s: &str| s.starts_with("(hear referee ");
+    let slots: Vec<usize> = (0..v.len())
+        .filter(|&k| is_say(v[k]) || is_call(v[k]))
+        .collect();
+    let calls: Vec<&str> = slots.iter().map(|&k| v[k]).filter(|s| is_call(s)).collect();
+    let mut says: Vec<&str> = slots.iter().map(|&k| v[k]).filter(|s| is_say(s)).collect();
+    says.sort_unstable();
+    for (k, s) in slots.into_iter().zip(calls.into_iter().chain(says)) {
+        v[k] = s;
+    }
 }
 
 fn tokens(s: &str) -> Vec<&str> {
@@ -1031,6 +1044,30 @@ mod tests {
         // Numbers count as samples, and so do unequal texts and shapes; a message's
         // values after its first difference are not counted.
         assert_eq!(d.samples, 7);
+    }
+
+    #[test]
+    fn a_cycles_calls_and_says_reach_the_trainer_in_one_order() {
+        // Seed 87: rcssserver sent the offside call before the say, ours after.
+        let see = "(see_global 4 ((b) 0 0 0 0))";
+        let say = "(hear 4 (p \"Alpha\" 1) \"m333\")";
+        let say2 = "(hear 4 (p \"Beta\" 2) \"m1\")";
+        let call = "(hear referee 4 offside_l)";
+        let call2 = "(hear referee 4 free_kick_r)";
+        let mut a = vec![see, call, say2, say, call2];
+        let mut b = vec![see, say, call, say2, call2];
+        canonical_hears(&mut a);
+        canonical_hears(&mut b);
+        assert_eq!(a, b);
+        // The calls keep their own order, ahead of the says; other messages stay put.
+        assert_eq!(a, vec![see, call, call2, say, say2]);
+        let mut c = vec![see, call2, say, call];
+        canonical_hears(&mut c);
+        assert_eq!(
+            c,
+            vec![see, call2, call, say],
+            "two calls in the other order stay so"
+        );
     }
 
     #[test]
