@@ -109,15 +109,7 @@ fn step_after(w: &WorldState, pos: Vec2, vel: Vec2, power: f64, dir: f64) -> (Ve
     let me = w.me();
     let sp = &w.params().server;
     let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
-    let mut acc = e.accel;
-    if acc.norm() > sp.player_accel_max {
-        acc *= sp.player_accel_max / acc.norm();
-    }
-    let mut v = vel + acc;
-    if v.norm() > me.ptype.player_speed_max {
-        v *= me.ptype.player_speed_max / v.norm();
-    }
-    (pos + v, v * me.ptype.player_decay)
+    motion::player_step(sp, &me.ptype, pos, vel, e.accel)
 }
 
 /// The nearest some dash (every 15 degrees, four powers, or none) brings me to `ball`

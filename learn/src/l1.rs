@@ -530,7 +530,7 @@ impl Layer for Interception {
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         for t in examples {
-            if let (true, Some(f), Some(a)) = (t.is_example(), t.features, t.turn_ang) {
+            if let Some((f, a)) = t.example() {
                 xs.push(f.to_array().to_vec());
                 ys.push(vec![a]);
                 xs.push(vec![f.ball_dist, -f.ball_ang, f.ball_dist_prev]);
@@ -547,9 +547,17 @@ impl Layer for Interception {
 }
 
 impl Trial {
-    /// A save with its features and TurnAng: one training example.
+    /// The features and the TurnAng of a save: one training example.
+    pub fn example(&self) -> Option<(Features, f64)> {
+        match (self.outcome, self.features, self.turn_ang) {
+            (Outcome::Save, Some(f), Some(a)) => Some((f, a)),
+            _ => None,
+        }
+    }
+
+    /// Whether this trial is one training example ([`Trial::example`]).
     pub fn is_example(&self) -> bool {
-        self.outcome == Outcome::Save && self.features.is_some() && self.turn_ang.is_some()
+        self.example().is_some()
     }
 }
 

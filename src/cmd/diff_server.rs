@@ -107,7 +107,6 @@ pub fn run(args: Args) -> Result<()> {
     });
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let conf = out.join("rcss-conf");
-    std::fs::create_dir_all(&conf)?;
     let rcss = std::fs::canonicalize(&args.rcssserver)?;
 
     let bar = indicatif::ProgressBar::new(u64::from(args.scenarios));
@@ -784,14 +783,13 @@ fn run_rcssserver(bin: &Path, conf_root: &Path, sc: &Scenario) -> Result<Run> {
         std::fs::remove_dir_all(&conf).with_context(|| format!("clearing {}", conf.display()))?;
     }
     std::fs::create_dir_all(&conf).with_context(|| format!("creating {}", conf.display()))?;
-    let conf = conf.as_path();
     let log = conf.join("rcssserver.log");
     let log_file = std::fs::File::create(&log)?;
     let mut child = Command::new(bin)
         .args(common_settings())
         .args(&sc.settings)
-        .env("RCSS_CONF_DIR", conf)
-        .current_dir(conf)
+        .env("RCSS_CONF_DIR", &conf)
+        .current_dir(&conf)
         .stdin(Stdio::null())
         .stdout(log_file.try_clone()?)
         .stderr(log_file)

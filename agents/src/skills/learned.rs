@@ -137,21 +137,12 @@ fn final_dash_choices(max_power: f64) -> impl Iterator<Item = (f64, f64)> {
 fn final_dash(w: &WorldState, ball_next: crate::world::Vec2) -> BodyCommand {
     let me = w.me();
     let sp = &w.params().server;
-    let reach = me.ptype.player_size + sp.ball_size + me.ptype.kickable_margin;
+    let reach = me.kickable_area(w.params());
     let ball_after = w.ball_future(2).map(|(p, _)| p);
-    // Where a dash leaves me and my velocity after it (rcssserver's player step:
-    // accel capped at player_accel_max, speed capped, then decay).
+    // Where a dash leaves me and my velocity after it (rcssserver's player step).
     let step = |pos: crate::world::Vec2, vel: crate::world::Vec2, power: f64, dir: f64| {
         let e = motion::dash_effect(sp, &me.ptype, me.effort, me.stamina, power, dir, me.body);
-        let mut acc = e.accel;
-        if acc.norm() > sp.player_accel_max {
-            acc *= sp.player_accel_max / acc.norm();
-        }
-        let mut v = vel + acc;
-        if v.norm() > me.ptype.player_speed_max {
-            v *= me.ptype.player_speed_max / v.norm();
-        }
-        (pos + v, v * me.ptype.player_decay)
+        motion::player_step(sp, &me.ptype, pos, vel, e.accel)
     };
     let mut best: Option<(BodyCommand, (u8, f64))> = None;
     for (power, dir) in final_dash_choices(sp.max_dash_power) {
