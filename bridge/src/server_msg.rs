@@ -245,10 +245,12 @@ pub enum ServerMessage {
         ours: u32,
         theirs: u32,
     },
-    /// Coach: `(clang (ver (p "Team" N) MIN MAX))`
+    /// Coach: `(clang (ver (p "Team" N) MIN MAX))`, with `goalie` after the number when
+    /// the player is its team's goalie (rcssserver's player short name, as in `hear`).
     ClangVersion {
         team: CompactString,
         unum: u8,
+        goalie: bool,
         min: u32,
         max: u32,
     },
@@ -295,6 +297,26 @@ fn referee_msg(lx: &mut Lexer<'_>) -> Result<RefereeMsg> {
 }
 
 /// A say text: quoted, or (old clients) a bare word.
+/// rcssserver's player short name after its `(`: `p "TEAM" UNUM [goalie])`, as in an
+/// online coach's `hear` and `clang (ver ...)`.
+fn player_short_name(lx: &mut Lexer<'_>) -> Result<(CompactString, u8, bool)> {
+    lx.keyword("p")?;
+    let team = crate::error::latin1_compact(lx.quoted()?);
+    let unum = lx.int_as::<u8>("unum")?;
+    lx.skip_ws();
+    let goalie = if lx.peek() == Some(b')') {
+        false
+    } else {
+        let at = lx.pos;
+        match lx.atom()? {
+            b"goalie" => true,
+            _ => return Err(lx.err_at(at, ErrorKind::BadValue("goalie marker"))),
+        }
+    };
+    lx.close()?;
+    Ok((team, unum, goalie))
+}
+
 fn say_text(lx: &mut Lexer<'_>) -> Result<String> {
     if lx.peek() == Some(b'"') {
         Ok(latin1(lx.quoted()?))
@@ -444,16 +466,14 @@ impl ServerMessage {
                 lx.open()?;
                 lx.keyword("ver")?;
                 lx.open()?;
-                lx.keyword("p")?;
-                let team = crate::error::latin1_compact(lx.quoted()?);
-                let unum = lx.int_as::<u8>("unum")?;
-                lx.close()?;
+                let (team, unum, goalie) = player_short_name(lx)?;
                 let min = lx.int_as::<u32>("clang min version")?;
                 let max = lx.int_as::<u32>("clang max version")?;
                 lx.close()?;
                 ServerMessage::ClangVersion {
                     team,
                     unum,
+                    goalie,
                     min,
                     max,
                 }
@@ -492,20 +512,7 @@ impl ServerMessage {
                 }
             } else if lx.peek() == Some(b'(') {
                 lx.open()?;
-                lx.keyword("p")?;
-                let team = crate::error::latin1_compact(lx.quoted()?);
-                let unum = lx.int_as::<u8>("unum")?;
-                lx.skip_ws();
-                let goalie = if lx.peek() == Some(b')') {
-                    false
-                } else {
-                    let at = lx.pos;
-                    match lx.atom()? {
-                        b"goalie" => true,
-                        _ => return Err(lx.err_at(at, ErrorKind::BadValue("goalie marker"))),
-                    }
-                };
-                lx.close()?;
+                let (team, unum, goalie) = player_short_name(lx)?;
                 Heard::Player {
                     team,
                     unum,
@@ -735,6 +742,7 @@ impl ServerMessage {
             ServerMessage::ClangVersion {
                 team,
                 unum,
+                goalie,
                 min,
                 max,
             } => {
@@ -742,6 +750,9 @@ impl ServerMessage {
                 to_latin1(team, out);
                 out.extend_from_slice(b"\" ");
                 write_int(out, i64::from(*unum));
+                if *goalie {
+                    out.extend_from_slice(b" goalie");
+                }
                 out.extend_from_slice(b") ");
                 write_int(out, i64::from(*min));
                 out.push(b' ');

@@ -29,6 +29,8 @@ fn corpus() -> &'static Vec<Vec<u8>> {
         // Forms real clients produce that the recorded fixtures lack (issue 12): an
         // online coach hearing a goalie's say.
         out.push(br#"(hear 1969 (p "HELIOS_B" 1 goalie) "RkfZO L0(o")"#.to_vec());
+        // ... and a goalie's clang versions.
+        out.push(br#"(clang (ver (p "LOCKER" 1 goalie) 7 16))"#.to_vec());
         out.sort();
         out.dedup();
         out

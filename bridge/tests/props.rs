@@ -381,14 +381,15 @@ fn server_message() -> impl Strategy<Value = ServerMessage> {
             ours,
             theirs
         }),
-        (name(), 1u8..=11, 0u32..20, 0u32..20).prop_map(|(team, unum, min, max)| {
-            ServerMessage::ClangVersion {
+        (name(), 1u8..=11, any::<bool>(), 0u32..20, 0u32..20).prop_map(
+            |(team, unum, goalie, min, max)| ServerMessage::ClangVersion {
                 team,
                 unum,
+                goalie,
                 min,
                 max,
             }
-        }),
+        ),
     ]
 }
 

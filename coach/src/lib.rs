@@ -12,6 +12,8 @@
 //! Module map:
 //! - [`game`]: the game as the coach sees it (play mode, cycle, score, names, positions),
 //!   folded from server messages (sans-io).
+//! - [`hetero`]: heterogeneous player types by role, asked for once before the kick-off
+//!   (sans-io).
 //! - [`sync`]: sync-point detection from play-mode changes (sans-io).
 //! - [`core`]: the decisions: publish at sync points, hot swap, the switch rule,
 //!   operator switches, a restarted coach's authority (sans-io).
@@ -38,6 +40,7 @@ pub mod core;
 pub mod error;
 pub mod freeform;
 pub mod game;
+pub mod hetero;
 pub mod match_support;
 pub mod runtime;
 pub mod sync;

@@ -54,6 +54,8 @@ pub struct MatchCoachSpec {
     /// The `lockerroom` executable; `None` means this process's own (the match command
     /// re-invokes itself, as for the players).
     pub exe: Option<PathBuf>,
+    /// `--player-types` for the coach: `by-role` or `default`.
+    pub player_types: String,
 }
 
 impl MatchCoachSpec {
@@ -86,6 +88,7 @@ impl MatchCoachSpec {
         if let Some(s) = &self.state_file {
             v.extend(["--state".into(), s.display().to_string()]);
         }
+        v.extend(["--player-types".into(), self.player_types.clone()]);
         for _ in 0..self.verbose {
             v.push("-v".into());
         }
@@ -162,6 +165,10 @@ async fn spawn(
     // Keep reading its stdout: note the connection, never block the child on a full pipe.
     tokio::spawn(async move {
         while let Ok(Some(line)) = lines.next_line().await {
+            if line.starts_with("COACH TYPES ") {
+                // What the coach put on the field, for the team's log.
+                eprintln!("{line}");
+            }
             if line.starts_with("COACH CONNECTED ") {
                 connections.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 connected.notify_waiters();
@@ -392,12 +399,13 @@ mod tests {
             state_file: Some("logs/coach-Alpha.json".into()),
             verbose: 1,
             exe: None,
+            player_types: "by-role".into(),
         };
         let a = spec.args().join(" ");
         assert_eq!(
             a,
             "coach --team Alpha --host 127.0.0.1 --port 40002 --trainer-port 40001 --agreement default --comms bus \
-             --bus-mode client --bus-connect tcp/127.0.0.1:7447 --shaping lossy --state logs/coach-Alpha.json -v"
+             --bus-mode client --bus-connect tcp/127.0.0.1:7447 --shaping lossy --state logs/coach-Alpha.json --player-types by-role -v"
         );
         let no_bus = MatchCoachSpec {
             bus_endpoint: None,

@@ -42,6 +42,7 @@ use crate::core::{Action, CoachCore, CoachSnapshot};
 use crate::error::CoachError;
 use crate::freeform::{FreeformOutbox, SayReply, encode_switch};
 use crate::game::{GameEvent, GameState};
+use crate::hetero::HeteroAssigner;
 use crate::telemetry::TelemetryFeed;
 use crate::watch::{AgreementWatch, DEBOUNCE};
 
@@ -102,6 +103,9 @@ pub struct CoachOptions {
     /// Print `COACH READY ...` and `COACH CONNECTED ...` on stdout (the match command and
     /// tests wait for them).
     pub announce: bool,
+    /// Put heterogeneous player types on the field players by role before the kick-off
+    /// ([`crate::hetero`]; as online coach only).
+    pub player_types: bool,
 }
 
 /// How the coach ended.
@@ -264,6 +268,10 @@ struct Coach {
     first_cycle_seen: bool,
     dirty: bool,
     view: Option<View>,
+    /// The player-type assignment, when asked for.
+    hetero: Option<HeteroAssigner>,
+    /// The field players in the order they get the best types.
+    hetero_order: Vec<u8>,
 }
 
 impl Coach {
@@ -393,6 +401,58 @@ impl Coach {
         }
     }
 
+    /// Asks for the player types once, when [`HeteroAssigner::poll`] says it is time.
+    async fn assign_player_types(&mut self, conn: &mut Connection) -> Result<(), CoachError> {
+        if self.view != Some(View::OnlineCoach) {
+            return Ok(());
+        }
+        let Some(h) = self.hetero.as_mut() else {
+            return Ok(());
+        };
+        let game = &self.game;
+        let changes = match h.poll(game.cycle(), game.play_mode(), &self.hetero_order, |u| {
+            game.our_player(u).is_some()
+        }) {
+            crate::hetero::Poll::Ask(c) => c,
+            crate::hetero::Poll::Missed => {
+                // (Also a coach restarted during the game.)
+                tracing::info!(
+                    cycle = game.cycle(),
+                    "the kick-off came before the player types were known: all stay type 0"
+                );
+                return Ok(());
+            }
+            crate::hetero::Poll::Wait | crate::hetero::Poll::Done => return Ok(()),
+        };
+        let ranking: Vec<String> = h
+            .ranking()
+            .iter()
+            .map(|m| format!("{}:{:.2}m/{:.0}", m.id, m.sprint, m.net_drain))
+            .collect();
+        tracing::info!(
+            ?changes,
+            ranking = ranking.join(" "),
+            "assigning player types by role"
+        );
+        if self.opts.announce {
+            let list: Vec<String> = changes.iter().map(|(u, t)| format!("{u}:{t}")).collect();
+            announce(&format!(
+                "COACH TYPES team={} changes={}",
+                self.opts.team,
+                if list.is_empty() {
+                    "none".to_string()
+                } else {
+                    list.join(",")
+                }
+            ));
+        }
+        for (unum, type_id) in changes {
+            conn.send_coach(&CoachCommand::ChangePlayerType { unum, type_id })
+                .await?;
+        }
+        Ok(())
+    }
+
     /// Says what the freeform outbox holds, when the server allows it.
     async fn flush_freeform(&mut self, conn: &mut Connection) -> Result<(), CoachError> {
         if self.view != Some(View::OnlineCoach) {
@@ -495,6 +555,8 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
         first_cycle_seen: false,
         dirty: false,
         view: None,
+        hetero: opts.player_types.then(HeteroAssigner::new),
+        hetero_order: crate::hetero::role_order(opts.agreement.initial_formation()),
         opts: opts.clone(),
     };
 
@@ -561,6 +623,12 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
                     last_heard = Instant::now();
                     let before = coach.game.cycle();
                     let events = coach.game.handle(&msg);
+                    if let Some(h) = coach.hetero.as_mut() {
+                        h.handle(&msg);
+                    }
+                    if let ServerMessage::Ok(bridge::server_msg::OkReply::ChangePlayerType { unum, type_id, .. }) = &msg {
+                        tracing::info!(unum, type_id, "player type changed");
+                    }
                     if before.is_none() && let Some(c) = coach.game.cycle() {
                         coach.on_first_cycle(c);
                     }
@@ -581,6 +649,9 @@ pub async fn run(opts: CoachOptions) -> Result<CoachExit, CoachError> {
                     let is_tick = matches!(msg, ServerMessage::Think | ServerMessage::SeeGlobal(_));
                     if is_tick && let Err(e) = coach.flush_freeform(c).await {
                         tracing::warn!(error = %e, "cannot say a freeform message");
+                    }
+                    if is_tick && let Err(e) = coach.assign_player_types(c).await {
+                        tracing::warn!(error = %e, "cannot ask for the player types");
                     }
                     if matches!(msg, ServerMessage::Think) {
                         let r = match coach.view {

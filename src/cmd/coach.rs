@@ -83,8 +83,33 @@ struct RunArgs {
     /// Give up connecting to the server after this many seconds.
     #[arg(long, default_value_t = 300)]
     connect_timeout: u64,
+    /// Heterogeneous player types before the kick-off: `by-role` puts the fastest types
+    /// on the back line, then the forwards, then the midfield (as base teams' coaches
+    /// do); `default` asks for none (rcssserver then hands out types 0, 1, 2, ... in
+    /// uniform-number order at the kick-off, unless `allow_mult_default_type`).
+    #[arg(long, value_enum, default_value = "by-role")]
+    player_types: PlayerTypes,
     #[command(flatten)]
     bus: bus::BusArgs,
+}
+
+/// The coach's choice of heterogeneous player types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlayerTypes {
+    /// The fastest types by role (`coach::hetero`).
+    ByRole,
+    /// None asked for: the server's own assignment.
+    Default,
+}
+
+impl PlayerTypes {
+    /// The flag's value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlayerTypes::ByRole => "by-role",
+            PlayerTypes::Default => "default",
+        }
+    }
 }
 
 #[derive(Debug, clap::Args)]
@@ -233,6 +258,7 @@ async fn coach_main(a: RunArgs) -> Result<()> {
         server_timeout: Duration::from_secs(a.server_timeout),
         connect_timeout: Duration::from_secs(a.connect_timeout),
         announce: true,
+        player_types: a.player_types == PlayerTypes::ByRole,
     };
     let exit = coach::run(opts).await.map_err(|e| anyhow!("{e}"))?;
     for line in &exit.adopted {

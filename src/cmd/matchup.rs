@@ -103,6 +103,11 @@ pub struct Args {
     /// Play without the two coaches.
     #[arg(long, conflicts_with_all = ["left_second_half", "right_second_half"])]
     pub no_coach: bool,
+    /// The coaches' heterogeneous player types: `default` (none asked for: the server
+    /// hands out types by uniform number, to the rigid baseline, which has no coach, as
+    /// to everyone) or `by-role` (see `lockerroom coach --help`).
+    #[arg(long, value_enum, default_value = "default")]
+    pub player_types: super::coach::PlayerTypes,
     /// The left team's ball interception: analytic, or L1's learned h1 (the shipped model).
     #[arg(long, value_enum, default_value = "analytic")]
     pub left_interception: super::player::InterceptionArg,
@@ -680,6 +685,7 @@ async fn play_one(args: &Args, left: &Side, right: &Side, seed: u64) -> Result<P
             state_file: Some(args.logs.join(format!("coach-{}-{seed}.json", s.name))),
             verbose: 0,
             exe: None,
+            player_types: args.player_types.as_str().into(),
         }
     };
     let mut coaches: Vec<(TeamSide, coach::match_support::MatchCoach)> = Vec::new();

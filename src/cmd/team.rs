@@ -7,6 +7,11 @@
 //! (`lockerroom router`, or `zenohd`), for a team spread over machines. The team key
 //! comes from `LOCKERROOM_TEAM_KEY` or `--team-key-file`, never from the command line;
 //! a team with its own router and no key gets a fresh one for the run.
+//!
+//! With the first player (`--first 1`) it also starts the team's online coach
+//! (`lockerroom coach`, port `--coach-port`), which puts heterogeneous player types on
+//! the field players by role before the kick-off and sends formation switches (over the
+//! bus with `--comms bus`, as freeform messages with `--comms server`).
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -55,6 +60,18 @@ pub struct Args {
     /// decide`, and to see what a player did and why).
     #[arg(long, value_name = "DIR")]
     pub record: Option<PathBuf>,
+    /// The server's online-coach port (rcssserver `olcoach_port`; default: --port + 2,
+    /// 6002 for 6000).
+    #[arg(long)]
+    pub coach_port: Option<u16>,
+    /// Start no coach (the team then keeps its agreement's initial formation, and the
+    /// server's assignment of player types by uniform number). The coach is started with the first player (`--first 1`) and not with
+    /// --rigid or --comms none.
+    #[arg(long)]
+    pub no_coach: bool,
+    /// The coach's heterogeneous player types (see `lockerroom coach --help`).
+    #[arg(long, value_enum, default_value = "by-role")]
+    pub player_types: super::coach::PlayerTypes,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -122,6 +139,16 @@ async fn run_team(args: Args) -> Result<()> {
             endpoint,
         ]);
     }
+    // What the coach needs of the players' set-up: the team key and the router.
+    let key = env
+        .iter()
+        .find(|(k, _)| k == bus::auth::DEFAULT_KEY_ENV)
+        .map(|(_, v)| v.clone());
+    let coach_endpoint = extra
+        .iter()
+        .skip_while(|a| *a != "--bus-connect")
+        .nth(1)
+        .cloned();
     let spec = TeamSpec {
         team: args.team.clone(),
         host: args.host.clone(),
@@ -140,6 +167,46 @@ async fn run_team(args: Args) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(|e| anyhow!("creating {}: {e}", dir.display()))?;
     }
     let mut team = Team::start(spec).await?;
+    // The coach: after the players, since a server takes an online coach only for a team
+    // with players on the field.
+    let mut coach = None;
+    if !args.no_coach && !args.rigid && args.first == 1 && args.comms != CommsMode::None {
+        let spec = coach::match_support::MatchCoachSpec {
+            team: args.team.clone(),
+            host: args.host.clone(),
+            olcoach_port: args
+                .coach_port
+                .unwrap_or_else(|| args.port.saturating_add(2)),
+            trainer_port: None,
+            agreement: args.agreement.clone(),
+            second_half: None,
+            // The players' router (the one started here, or --router).
+            bus_endpoint: coach_endpoint,
+            team_key: match key {
+                Some(k) => k,
+                None => match &args.team_key_file {
+                    Some(p) => std::fs::read_to_string(p)
+                        .map_err(|e| anyhow!("reading {}: {e}", p.display()))?
+                        .trim_end()
+                        .to_string(),
+                    None => supervise::random_key()?,
+                },
+            },
+            comms: args.comms.as_str().to_string(),
+            shaping_args: Vec::new(),
+            state_file: None,
+            verbose: 0,
+            exe: None,
+            player_types: args.player_types.as_str().into(),
+        };
+        match coach::match_support::MatchCoach::start(spec).await {
+            Ok(c) => {
+                println!("TEAM {} coach pid={}", args.team, c.pid().unwrap_or(0));
+                coach = Some(c);
+            }
+            Err(e) => eprintln!("{}: no coach: {e}", args.team),
+        }
+    }
     for (unum, pid) in team.pids() {
         println!(
             "TEAM {} player={unum} pid={}",
@@ -180,6 +247,11 @@ async fn run_team(args: Args) -> Result<()> {
             }
         }
     };
+    if let Some(c) = coach {
+        for line in c.finish(Duration::from_millis(500)).await {
+            println!("{line}");
+        }
+    }
     if let Some(r) = router {
         let _ = r.close().await;
     }

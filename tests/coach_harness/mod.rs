@@ -464,6 +464,7 @@ impl Game {
                 state_file: Some(dir.join("match-coach.json")),
                 verbose: 0,
                 exe: Some(EXE.into()),
+                player_types: "default".into(),
             };
             rt.block_on(coach::match_support::MatchCoach::start(spec))
                 .unwrap_or_else(|e| panic!("match coach: {e}"))

@@ -911,9 +911,12 @@ impl<E: Engine> Session<E> {
                     }),
                 );
                 let team = CompactString::from(self.engine.team_name(side).unwrap_or(""));
+                // rcssserver names the player by its short name, `goalie` included.
+                let (_, goalie) = self.player_pos_goalie(side, unum);
                 let msg = ServerMessage::ClangVersion {
                     team,
                     unum,
+                    goalie,
                     min: min32,
                     max: max32,
                 };
