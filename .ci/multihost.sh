@@ -210,11 +210,13 @@ agree=$(cat "$WORK/tap.out" "$WORK/tap2.out" | awk -v res="$restored_at" '
     }
     if (u != "" && f != "" && c >= res) print c, u, f
   }' | sort -n | awk '
+  # Reads to the end (no early exit): under pipefail, sort would die of SIGPIPE.
+  found { next }
   {
     belief[$2] = $3
     n = 0; same = 1; first = ""
     for (k in belief) { n++; if (first == "") first = belief[k]; else if (belief[k] != first) same = 0 }
-    if (n == 11 && same) { print $1; found = 1; exit }
+    if (n == 11 && same) { print $1; found = 1 }
   }
   END { if (!found) print "-" }')
 
