@@ -49,9 +49,49 @@ impl FreeformWindow {
     }
 }
 
+/// Whether rcssserver 19 parses `text` as the body of an online coach's
+/// `(say (freeform "TEXT"))`, or answers `(error could_not_parse_say)`. Its clang
+/// lexer takes a freeform string of letters, digits, the space and `( ) * + - . / < > ?
+/// _`, and nothing else; nor an empty one. Measured on rcssserver 19.0.0 with every
+/// printable ASCII character between two letters (2026-12-17): `! # $ % & ' , : ; = @ [
+/// \ ] ^ ` { | } ~` are refused.
+pub fn freeform_text_parses(text: &str) -> bool {
+    !text.is_empty()
+        && text.bytes().all(|b| {
+            b.is_ascii_alphanumeric()
+                || matches!(
+                    b,
+                    b' ' | b'('
+                        | b')'
+                        | b'*'
+                        | b'+'
+                        | b'-'
+                        | b'.'
+                        | b'/'
+                        | b'<'
+                        | b'>'
+                        | b'?'
+                        | b'_'
+                )
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn freeform_texts_parse_as_rcssserver_19_measured() {
+        assert!(freeform_text_parses("hello"));
+        assert!(freeform_text_parses("lr/f/2-4-4/3001/default-v1"));
+        assert!(freeform_text_parses("a (b) *c+d-e.f/g<h>i?j_k 09"));
+        assert!(!freeform_text_parses(""));
+        for bad in "!#$%&',:;=@[\\]^`{|}~\"".chars() {
+            assert!(!freeform_text_parses(&format!("a{bad}b")), "{bad:?}");
+        }
+        // What lockerroom said before 2026-12-17, refused by rcssserver every time.
+        assert!(!freeform_text_parses("lr:f=4-4-2@0:v=default-v1"));
+    }
 
     #[test]
     fn the_window_opens_after_each_wait_period_of_play() {

@@ -2,17 +2,20 @@
 //! to tell its team (`(say (freeform "TEXT"))`, heard by players as
 //! `(hear T online_coach_left (freeform "TEXT"))`).
 //!
-//! `lr:f=<formation>@<effective cycle>:v=<agreement version>`, e.g.
-//! `lr:f=2-4-4@3001:v=default-v1`. The formation and the version are percent-encoded:
-//! every byte outside `[A-Za-z0-9._+-]` is written `%XX`, so the text never holds a
-//! quote, a parenthesis or a space that would break the S-expression. It must fit in
-//! rcssserver's `say_coach_msg_size` (128). Decoding is total: anything that is not a
-//! switch (another team's coach, a human's message) is an error, never a panic.
+//! `lr/f/<formation>/<effective cycle>/<agreement version>`, e.g.
+//! `lr/f/2-4-4/3001/default-v1`. The formation and the version are escaped: every byte
+//! outside `[A-Za-z0-9._+-]` is written `*XX` (two upper-case hex digits), so the text
+//! holds only characters rcssserver 19's clang parser takes in a freeform string
+//! ([`bridge::rules::freeform_text_parses`]: it refuses `% : @ =` and others, which the
+//! first format, `lr:f=...@...:v=...` with `%XX`, used, so rcssserver answered every
+//! switch with `could_not_parse_say`). It must fit in rcssserver's `say_coach_msg_size`
+//! (128). Decoding is total: anything that is not a switch (another team's coach, a
+//! human's message) is an error, never a panic.
 
 use config::FormationSwitch;
 
 /// The prefix of every lockerroom freeform message.
-pub const PREFIX: &str = "lr:";
+pub const PREFIX: &str = "lr/";
 
 /// rcssserver's `say_coach_msg_size` default: the longest freeform text accepted.
 pub const SAY_COACH_MSG_SIZE: usize = 128;
@@ -21,13 +24,13 @@ pub const SAY_COACH_MSG_SIZE: usize = 128;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FreeformError {
     /// The text does not start with [`PREFIX`].
-    #[error("not a lockerroom message (no `lr:` prefix)")]
+    #[error("not a lockerroom message (no `lr/` prefix)")]
     NotOurs,
-    /// The text is not `lr:f=FORMATION@CYCLE:v=VERSION`.
-    #[error("malformed switch {0:?}: expected lr:f=FORMATION@CYCLE:v=VERSION")]
+    /// The text is not `lr/f/FORMATION/CYCLE/VERSION`.
+    #[error("malformed switch {0:?}: expected lr/f/FORMATION/CYCLE/VERSION")]
     Malformed(String),
-    /// A `%XX` escape that is not two hex digits, or decodes to invalid UTF-8.
-    #[error("bad percent escape in {0:?}")]
+    /// A `*XX` escape that is not two hex digits, or decodes to invalid UTF-8.
+    #[error("bad escape in {0:?}")]
     Escape(String),
     /// An empty formation or version.
     #[error("empty {0}")]
@@ -42,6 +45,9 @@ pub enum FreeformError {
     },
 }
 
+/// The escape character: one rcssserver takes, and not in a plain name.
+const ESCAPE: char = '*';
+
 fn plain(b: u8) -> bool {
     b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'+' | b'-')
 }
@@ -52,7 +58,7 @@ fn escape(s: &str, out: &mut String) {
         if plain(b) {
             out.push(char::from(b));
         } else {
-            out.push('%');
+            out.push(ESCAPE);
             out.push(char::from(HEX[usize::from(b >> 4)]));
             out.push(char::from(HEX[usize::from(b & 15)]));
         }
@@ -66,7 +72,7 @@ fn unescape(s: &str) -> Result<String, FreeformError> {
     let mut i = 0;
     while i < bytes.len() {
         match bytes[i] {
-            b'%' => {
+            b'*' => {
                 let hex = bytes.get(i + 1..i + 3).ok_or_else(bad)?;
                 let text = std::str::from_utf8(hex).map_err(|_| bad())?;
                 if !text.bytes().all(|b| b.is_ascii_hexdigit()) {
@@ -96,11 +102,11 @@ pub fn encode_switch_within(sw: &FormationSwitch, max_len: usize) -> Result<Stri
     }
     let mut s = String::with_capacity(32);
     s.push_str(PREFIX);
-    s.push_str("f=");
+    s.push_str("f/");
     escape(&sw.formation, &mut s);
-    s.push('@');
+    s.push('/');
     s.push_str(&sw.effective_cycle.to_string());
-    s.push_str(":v=");
+    s.push('/');
     escape(&sw.agreement_version, &mut s);
     if s.len() > max_len {
         return Err(FreeformError::TooLong {
@@ -121,9 +127,9 @@ pub fn encode_switch(sw: &FormationSwitch) -> Result<String, FreeformError> {
 pub fn decode_switch(text: &str) -> Result<FormationSwitch, FreeformError> {
     let rest = text.strip_prefix(PREFIX).ok_or(FreeformError::NotOurs)?;
     let malformed = || FreeformError::Malformed(text.to_owned());
-    let rest = rest.strip_prefix("f=").ok_or_else(malformed)?;
-    let (formation, rest) = rest.split_once('@').ok_or_else(malformed)?;
-    let (cycle, version) = rest.split_once(":v=").ok_or_else(malformed)?;
+    let rest = rest.strip_prefix("f/").ok_or_else(malformed)?;
+    let (formation, rest) = rest.split_once('/').ok_or_else(malformed)?;
+    let (cycle, version) = rest.split_once('/').ok_or_else(malformed)?;
     // Canonical decimal only: no sign, no leading zeros, so one switch has one text.
     if cycle.is_empty()
         || !cycle.bytes().all(|b| b.is_ascii_digit())

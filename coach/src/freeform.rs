@@ -6,13 +6,15 @@
 //! A switch is one freeform message, `(say (freeform "TEXT"))`, with
 //!
 //! ```text
-//! lr:f=<formation>@<effective cycle>:v=<agreement version>
+//! lr/f/<formation>/<effective cycle>/<agreement version>
 //! ```
 //!
-//! for example `lr:f=2-4-4@3001:v=default-v1`. The formation and the version are
-//! percent-encoded: every byte outside `[A-Za-z0-9._+-]` is written `%XX` (upper-case
-//! hex), so the text never holds a quote, a parenthesis or a space that would break the
-//! S-expression, and `:` `@` `=` stay separators. Shipped formation names (`4-4-2`) and
+//! for example `lr/f/2-4-4/3001/default-v1`. The formation and the version are
+//! escaped: every byte outside `[A-Za-z0-9._+-]` is written `*XX` (upper-case hex), so
+//! the text holds only what rcssserver 19's clang parser takes in a freeform string
+//! (`bridge::rules::freeform_text_parses`; it refuses `% : @ =`, so the first format,
+//! `lr:f=...@...:v=...`, drew `could_not_parse_say` every time), and `/` stays the
+//! separator. Shipped formation names (`4-4-2`) and
 //! version ids (`default-v1`) need no escapes, so a switch is about 30 characters, well
 //! under `say_coach_msg_size` (128). The player decodes it with [`decode_switch`] from
 //! `Heard::OnlineCoach { msg: CoachMsg::Freeform(text), .. }`; anything that is not a
@@ -252,7 +254,8 @@ mod tests {
     #[test]
     fn the_documented_example() {
         let text = encode_switch(&sw("2-4-4", 3001, "default-v1")).unwrap();
-        assert_eq!(text, "lr:f=2-4-4@3001:v=default-v1");
+        assert_eq!(text, "lr/f/2-4-4/3001/default-v1");
+        assert!(bridge::rules::freeform_text_parses(&text));
         assert_eq!(
             decode_switch(&text).unwrap(),
             sw("2-4-4", 3001, "default-v1")
@@ -262,7 +265,8 @@ mod tests {
     #[test]
     fn separators_and_quotes_are_escaped() {
         let text = encode_switch(&sw("a@b:v=\"x\" (y)", 7, "v 1%")).unwrap();
-        assert_eq!(text, "lr:f=a%40b%3Av%3D%22x%22%20%28y%29@7:v=v%201%25");
+        assert_eq!(text, "lr/f/a*40b*3Av*3D*22x*22*20*28y*29/7/v*201*25");
+        assert!(bridge::rules::freeform_text_parses(&text));
         assert_eq!(
             decode_switch(&text).unwrap(),
             sw("a@b:v=\"x\" (y)", 7, "v 1%")
@@ -273,18 +277,20 @@ mod tests {
     fn other_texts_are_errors() {
         assert_eq!(decode_switch("hello team"), Err(FreeformError::NotOurs));
         for bad in [
-            "lr:",
-            "lr:f=4-4-2",
-            "lr:f=4-4-2@:v=x",
-            "lr:f=4-4-2@-1:v=x",
-            "lr:f=4-4-2@01:v=x",
-            "lr:f=4-4-2@99999999999:v=x",
-            "lr:f=4-4-2@1:v=",
-            "lr:f=@1:v=x",
-            "lr:f=4 4@1:v=x",
-            "lr:f=%4@1:v=x",
-            "lr:f=%zz@1:v=x",
-            "lr:f=%FF@1:v=x",
+            "lr/",
+            "lr/f/4-4-2",
+            "lr/f/4-4-2//x",
+            "lr/f/4-4-2/-1/x",
+            "lr/f/4-4-2/01/x",
+            "lr/f/4-4-2/99999999999/x",
+            "lr/f/4-4-2/1/",
+            "lr/f//1/x",
+            "lr/f/4 4/1/x",
+            "lr/f/*4/1/x",
+            "lr/f/*zz/1/x",
+            "lr/f/*FF/1/x",
+            "lr/f/4-4-2/1/x/y",
+            "lr:f=4-4-2@1:v=x",
         ] {
             assert!(decode_switch(bad).is_err(), "{bad:?} decoded");
         }
@@ -310,7 +316,8 @@ mod tests {
             match encode_switch(&s) {
                 Ok(text) => {
                     prop_assert!(text.len() <= SAY_COACH_MSG_SIZE);
-                    prop_assert!(text.bytes().all(|b| plain(b) || b"%:@=".contains(&b)));
+                    prop_assert!(text.bytes().all(|b| plain(b) || b"*/".contains(&b)));
+                    prop_assert!(bridge::rules::freeform_text_parses(&text));
                     prop_assert_eq!(decode_switch(&text), Ok(s));
                 }
                 Err(FreeformError::TooLong { len, .. }) => prop_assert!(len > SAY_COACH_MSG_SIZE),
@@ -321,12 +328,12 @@ mod tests {
         #[test]
         fn decoding_never_panics(text in "\\PC{0,60}") {
             let _ = decode_switch(&text);
-            let with_prefix = format!("lr:f={text}");
+            let with_prefix = format!("lr/f/{text}");
             let _ = decode_switch(&with_prefix);
         }
 
         #[test]
-        fn decoded_texts_re_encode_identically(text in "lr:f=[a-z0-9%-]{1,8}@[0-9]{1,5}:v=[a-zA-Z0-9%.-]{1,8}") {
+        fn decoded_texts_re_encode_identically(text in "lr/f/[a-z0-9*-]{1,8}/[0-9]{1,5}/[a-zA-Z0-9*.-]{1,8}") {
             if let Ok(s) = decode_switch(&text) {
                 // Escapes of plain characters decode but are not canonical; re-encoding
                 // gives the canonical text, which decodes to the same switch.
@@ -383,30 +390,30 @@ mod tests {
             max_count: Some(2),
             ..FreeformLimits::default()
         });
-        o.push("lr:f=a@1:v=x".into());
-        o.push("lr:f=b@2:v=x".into());
+        o.push("lr/f/a/1/x".into());
+        o.push("lr/f/b/2/x".into());
         // During play, outside a window: nothing.
         assert_eq!(o.poll(true, 50, Some(0)), None);
         // At a stoppage: the newest only.
-        assert_eq!(o.poll(false, 60, Some(0)).as_deref(), Some("lr:f=b@2:v=x"));
+        assert_eq!(o.poll(false, 60, Some(0)).as_deref(), Some("lr/f/b/2/x"));
         // One in flight at a time (replies come in order).
-        o.push("lr:f=c@3:v=x".into());
+        o.push("lr/f/c/3/x".into());
         assert_eq!(o.poll(false, 60, Some(0)), None);
         // The server disagreed about the window: the message waits again... but a newer
         // one is queued, which supersedes it.
         o.handle_reply(SayReply::WhilePlayOn);
-        assert_eq!(o.poll(false, 61, Some(0)).as_deref(), Some("lr:f=c@3:v=x"));
+        assert_eq!(o.poll(false, 61, Some(0)).as_deref(), Some("lr/f/c/3/x"));
         o.handle_reply(SayReply::Ok);
         assert_eq!(o.said(), 1);
         assert!(o.is_empty());
-        o.push("lr:f=d@4:v=x".into());
-        assert_eq!(o.poll(false, 70, None).as_deref(), Some("lr:f=d@4:v=x"));
+        o.push("lr/f/d/4/x".into());
+        assert_eq!(o.poll(false, 70, None).as_deref(), Some("lr/f/d/4/x"));
         o.handle_reply(SayReply::WhilePlayOn);
-        assert_eq!(o.poll(false, 71, None).as_deref(), Some("lr:f=d@4:v=x"));
+        assert_eq!(o.poll(false, 71, None).as_deref(), Some("lr/f/d/4/x"));
         o.handle_reply(SayReply::Ok);
         assert_eq!(o.said(), 2);
         // The budget (2) is spent.
-        o.push("lr:f=e@5:v=x".into());
+        o.push("lr/f/e/5/x".into());
         assert_eq!(o.poll(false, 80, None), None);
     }
 

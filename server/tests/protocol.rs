@@ -357,6 +357,48 @@ fn the_online_coach_hears_a_goalie_say_with_the_goalie_marker() {
     }
 }
 
+/// As rcssserver 19 (measured): the clang parser takes a freeform string of letters,
+/// digits, space and `( ) * + - . / < > ? _` only, so a say with `:` `@` `=` or `%` is
+/// `(error could_not_parse_say)` (lockerroom's first switch format drew it on
+/// rcssserver every time, and our server took it); and a goalie's clang versions reach
+/// its coach with the goalie marker, `(clang (ver (p "Alpha" 1 goalie) 7 16))`.
+#[test]
+fn the_online_coach_s_freeform_is_parsed_as_rcssserver_parses_it() {
+    let mut s = session_with(|_| {});
+    let g = init(&mut s, 5000, "(init Alpha (version 19) (goalie))")[0].0;
+    s.handle(Port::Coach, addr(5200), b"(init Alpha (version 19))\0");
+    let coach = out(&mut s)[0].0;
+    s.handle(g, addr(5000), b"(clang (ver 7 16))\0");
+    let to_coach: Vec<String> = out(&mut s)
+        .into_iter()
+        .filter(|m| m.0 == coach)
+        .map(|m| m.1)
+        .collect();
+    assert!(
+        to_coach
+            .iter()
+            .any(|m| m.starts_with("(clang (ver (p \"Alpha\" 1 goalie) 7 16))")),
+        "{to_coach:?}"
+    );
+    let mut reply = |text: &str| -> String {
+        let cmd = format!("(say (freeform \"{text}\"))\0");
+        s.handle(coach, addr(5200), cmd.as_bytes());
+        out(&mut s)
+            .into_iter()
+            .filter(|m| m.0 == coach)
+            .map(|m| m.1)
+            .find(|m| m.contains("say"))
+            .unwrap_or_default()
+    };
+    assert!(reply("lr/f/2-4-4/3001/default-v1").starts_with("(ok say)"));
+    for bad in ["lr:f=4-4-2@0:v=default-v1", "a%b", "a,b", "a=b", ""] {
+        assert!(
+            reply(bad).starts_with("(error could_not_parse_say)"),
+            "{bad:?}"
+        );
+    }
+}
+
 /// Found by `diff-server` against rcssserver 19: sense_body cuts the head angle and
 /// the speed direction toward zero (`Rad2IDeg`), so `(turn_neck -15.6)` reads -15;
 /// and a trainer with `(ear on)` hears a player's say at once, stamped with the

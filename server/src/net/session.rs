@@ -1326,6 +1326,11 @@ impl<E: Engine> Session<E> {
                     wait_period: sp.freeform_wait_period,
                     max_count: sp.say_coach_cnt_max,
                 };
+                // rcssserver's clang parser reads the text first (`OnlineCoach::say`).
+                if !bridge::rules::freeform_text_parses(t) {
+                    self.error(i, Code::COULD_NOT_PARSE_SAY);
+                    return;
+                }
                 if t.len() > sp.say_coach_msg_size.max(0) as usize {
                     self.error(i, "said_too_long_message");
                     return;
