@@ -65,8 +65,8 @@ pub struct Args {
     #[arg(long)]
     pub coach_port: Option<u16>,
     /// Start no coach (the team then keeps its agreement's initial formation, and the
-    /// server's assignment of player types by uniform number). The coach is started with the first player (`--first 1`) and not with
-    /// --rigid or --comms none.
+    /// server's assignment of player types by uniform number). The coach is started
+    /// with the first player (`--first 1`), and not with --rigid or --comms none.
     #[arg(long)]
     pub no_coach: bool,
     /// The coach's heterogeneous player types (see `lockerroom coach --help`).
