@@ -14,7 +14,7 @@ use crate::team::behaviours::{self, Inbox, Outgoing};
 use crate::team::external::{self, Decision};
 use crate::team::internal::{InternalState, LockerRoom};
 use crate::team::situation::{Phase, SeenPlayer, Situation};
-use crate::world::{ModeKind, Vec2, Who, WorldState};
+use crate::world::{BodyCommand, ModeKind, Vec2, Who, WorldState};
 
 /// Which ball interception the player runs.
 #[derive(Debug, Clone, Default)]
@@ -45,6 +45,21 @@ pub struct Agent {
     learned: Option<LearnedRun>,
     /// L3's pass selection state (TPOT-RL's learner, the random passer's draws).
     l3: crate::tpot::L3State,
+    /// The pass I kicked last tick, for its next kicks: see [`continue_pass`].
+    pass_in_progress: Option<PassInProgress>,
+    /// The tick of my last dribble kick: see [`follow_dribble`].
+    dribble_kick: Option<u64>,
+}
+
+/// A pass planned in more than one kick (`skills::KickTo`'s plan), as it was decided.
+#[derive(Debug, Clone, Copy)]
+struct PassInProgress {
+    tick: u64,
+    receiver: u8,
+    target: Vec2,
+    kick: crate::skills::KickTo,
+    label: &'static str,
+    kicks: u8,
 }
 
 impl Agent {
@@ -63,6 +78,8 @@ impl Agent {
             locker,
             learned: None,
             l3: crate::tpot::L3State::new(unum),
+            pass_in_progress: None,
+            dribble_kick: None,
         }
     }
 
@@ -119,8 +136,96 @@ impl Agent {
                 crate::tpot::random_cycle(&self.world, &mut self.l3, &mut decision)
             }
         }
+        let now = self.world.tick();
+        let kicking = continue_pass(
+            &self.world,
+            now,
+            self.pass_in_progress.take(),
+            &mut decision,
+        );
+        self.pass_in_progress = kicking.or_else(|| {
+            let kick = decision.pass_kick?;
+            let (receiver, target) = decision.passed_to?;
+            Some(PassInProgress {
+                tick: now,
+                receiver,
+                target,
+                kick,
+                label: decision.label,
+                kicks: 1,
+            })
+        });
+        follow_dribble(&self.world, now, self.dribble_kick, &mut decision);
+        if decision.label == "dribble"
+            && matches!(decision.commands.body(), Some(BodyCommand::Kick { .. }))
+        {
+            self.dribble_kick = Some(now);
+        }
         (decision, outgoing)
     }
+}
+
+/// Ticks after a dribble kick that the dribbler goes on after its ball.
+const DRIBBLE_FOLLOW_TICKS: u64 = 20;
+
+/// After a dribble kick, the dribbler runs after its own ball until it is kickable
+/// again, whoever the interception table says is fastest: the kick put the ball where
+/// I get to. Left to the table, a ball pushed 8 m ahead was often nearer a teammate,
+/// who held off for the dribbler's announced chase while the dribbler held off for
+/// it, and the other team walked in (replays against helios-base). An opponent at the
+/// ball, a tackle or a chase already chosen keep the external behaviour's choice.
+fn follow_dribble(w: &WorldState, now: u64, last_kick: Option<u64>, d: &mut Decision) {
+    let Some(t) = last_kick else { return };
+    let Some(ball) = w.ball() else { return };
+    if now <= t
+        || now - t > DRIBBLE_FOLLOW_TICKS
+        || !w.game().is_play_on()
+        || w.me().kickable
+        || !ball.last_touch_me
+        || d.chasing
+        || d.label == "tackle"
+        || crate::skills::tackle::opponent_controls(w, 0.0)
+    {
+        return;
+    }
+    let o = crate::skills::Intercept::new().execute(w);
+    if let Outcome::Act { body, .. } = o
+        && d.commands.replace_body(body).is_ok()
+    {
+        d.label = "dribble-follow";
+        d.chasing = true;
+    }
+}
+
+/// The next kick of last tick's pass, when the ball is still at my feet in play: a
+/// pass planned in two or three kicks leaves it there after the first. Deciding afresh
+/// from the half-kicked ball (it moved, so another choice may score higher) sent it
+/// nowhere: in games against helios-base the second decision was often a dribble kick
+/// across a ball already rolling at 1 m/s toward the receiver, and the other team
+/// picked it up. At most three kicks in all, as `KickTo` plans.
+fn continue_pass(
+    w: &WorldState,
+    now: u64,
+    last: Option<PassInProgress>,
+    d: &mut Decision,
+) -> Option<PassInProgress> {
+    let p = last?;
+    if p.tick + 1 != now || p.kicks >= 3 || !w.game().is_play_on() || !w.me().kickable {
+        return None;
+    }
+    let Outcome::Act { body, .. } = p.kick.execute(w) else {
+        return None;
+    };
+    d.commands.replace_body(body).ok()?;
+    d.label = p.label;
+    d.chasing = false;
+    d.passed_to = Some((p.receiver, p.target));
+    d.pass_kick = Some(p.kick);
+    Some(PassInProgress {
+        tick: now,
+        kicks: p.kicks + 1,
+        ..p
+    })
 }
 
 /// With the learned interception, an interception the external behaviour chose runs
@@ -287,5 +392,140 @@ pub fn situation(w: &WorldState, st: &InternalState) -> Situation {
         offside_line: Some(w.offside_line_ours()),
         my_kicks: w.me().counters.kick,
         our_ball: table.our_team_first(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skills::{KickSpeed, KickTo};
+    use crate::world::geom::v2;
+    use crate::world::{BallState, BodyCommand, WorldConfig};
+    use bridge::types::{PlayMode, Side};
+
+    /// Me at the origin facing +x, the ball at my feet, rolling slowly forward.
+    fn world() -> WorldState {
+        let mut w = WorldState::new(WorldConfig {
+            team_name: "Alpha".into(),
+            goalie: false,
+        });
+        w.set_identity(Side::Left, 7);
+        let m = w.me_mut();
+        m.pos = v2(0.0, 0.0);
+        m.body = 0.0;
+        m.pos_age = Some(0);
+        m.body_age = Some(0);
+        w.game_mut().set_play_mode(PlayMode::PlayOn, 0);
+        w.set_ball(Some(BallState::new(v2(0.5, 0.2), v2(0.4, 0.0))));
+        w.update_before_decision();
+        w
+    }
+
+    fn pass(tick: u64, kicks: u8) -> PassInProgress {
+        PassInProgress {
+            tick,
+            receiver: 10,
+            target: v2(20.0, 5.0),
+            kick: KickTo::new(v2(20.0, 5.0), KickSpeed::Arrival(1.2)),
+            label: "pass",
+            kicks,
+        }
+    }
+
+    /// A dribble chosen afresh.
+    fn dribble() -> Decision {
+        let mut d = Decision {
+            label: "dribble",
+            ..Decision::default()
+        };
+        d.commands
+            .set_body(BodyCommand::Kick {
+                power: 20.0,
+                dir: -60.0,
+            })
+            .unwrap();
+        d
+    }
+
+    /// The tick after a pass's first kick, with the ball still at my feet, the pass's
+    /// plan kicks again (to the same receiver, said again) instead of the fresh
+    /// choice; a plan from an older tick, a fourth kick, or a ball out of reach leave
+    /// the fresh choice alone.
+    #[test]
+    fn a_pass_in_two_kicks_gets_its_second_kick() {
+        let w = world();
+        let mut d = dribble();
+        let next = continue_pass(&w, 5, Some(pass(4, 1)), &mut d).expect("the second kick");
+        assert_eq!(d.label, "pass");
+        assert_eq!(d.passed_to, Some((10, v2(20.0, 5.0))));
+        assert_eq!(next.kicks, 2);
+        assert_eq!(next.tick, 5);
+        let Some(BodyCommand::Kick { dir, .. }) = d.commands.body() else {
+            panic!("a kick: {:?}", d.commands.body());
+        };
+        assert!(
+            dir.abs() < 45.0,
+            "toward the target, not the dribble's -60: {dir}"
+        );
+
+        for (last, why) in [(pass(3, 1), "an older tick"), (pass(4, 3), "a fourth kick")] {
+            let mut d = dribble();
+            assert!(continue_pass(&w, 5, Some(last), &mut d).is_none(), "{why}");
+            assert_eq!(d.label, "dribble", "{why}");
+        }
+        let mut far = world();
+        far.set_ball(Some(BallState::new(v2(3.0, 0.0), v2(1.0, 0.0))));
+        far.update_before_decision();
+        let mut d = dribble();
+        assert!(continue_pass(&far, 5, Some(pass(4, 1)), &mut d).is_none());
+        assert_eq!(d.label, "dribble");
+    }
+
+    /// After a dribble kick, the dribbler runs after its own ball instead of taking up
+    /// its position; not once someone else touched it, nor long after the kick.
+    #[test]
+    fn a_dribbler_follows_its_own_ball() {
+        let ball = |mine: bool| {
+            let mut w = world();
+            let mut b = BallState::new(v2(5.0, 0.0), v2(0.8, 0.0));
+            b.last_touch_me = mine;
+            w.set_ball(Some(b));
+            w.update_before_decision();
+            w
+        };
+        let position = || {
+            let mut d = Decision {
+                label: "position",
+                ..Decision::default()
+            };
+            d.commands
+                .set_body(BodyCommand::Dash {
+                    power: 30.0,
+                    dir: 180.0,
+                })
+                .unwrap();
+            d
+        };
+        let mut d = position();
+        follow_dribble(&ball(true), 12, Some(10), &mut d);
+        assert_eq!(d.label, "dribble-follow");
+        assert!(d.chasing);
+        assert!(
+            matches!(d.commands.body(), Some(BodyCommand::Dash { dir, .. }) if dir.abs() < 30.0),
+            "after the ball: {:?}",
+            d.commands.body()
+        );
+        for (w, now, why) in [
+            (ball(false), 12, "touched by someone else"),
+            (
+                ball(true),
+                10 + DRIBBLE_FOLLOW_TICKS + 1,
+                "long after the kick",
+            ),
+        ] {
+            let mut d = position();
+            follow_dribble(&w, now, Some(10), &mut d);
+            assert_eq!(d.label, "position", "{why}");
+        }
     }
 }

@@ -531,7 +531,16 @@ async fn cycle(
                 opponent,
                 cycle: c,
             } => inbox.marks.push((from, marker.get(), opponent.get(), c)),
-            TeamMessage::Pass { .. } => {}
+            TeamMessage::Pass {
+                receiver,
+                target,
+                cycle: c,
+            } => agent.world.hear_teammate_pass(
+                from,
+                receiver.get(),
+                Vec2::new(f64::from(target.0), f64::from(target.1)),
+                c,
+            ),
         }
     }
 

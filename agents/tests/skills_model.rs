@@ -571,6 +571,43 @@ fn tackle_toward_goal_keeps_the_power() {
     assert!(t.dir.to_radians().cos() > 0.0, "still forward: {}", t.dir);
 }
 
+/// A tackle goes to whoever of us the ball reaches first: with their player straight
+/// ahead on the way to their goal and a teammate off to the left, the ball goes left;
+/// with no teammate known it goes toward their goal as before.
+#[test]
+fn tackle_to_teammate_avoids_giving_it_back() {
+    let setup = |mates: &[(f64, f64)]| {
+        let mut w = world(Side::Left, false, v2(-10.0, 0.0), 0.0);
+        w.players_mut()
+            .push(PlayerState::new(Some(Team::Theirs), Some(9), v2(5.0, 0.0)));
+        w.players_mut().push(PlayerState::new(
+            Some(Team::Theirs),
+            Some(8),
+            v2(-8.0, -1.5),
+        ));
+        for (k, &(x, y)) in mates.iter().enumerate() {
+            w.players_mut().push(PlayerState::new(
+                Some(Team::Ours),
+                Some(u8::try_from(k + 2).unwrap()),
+                v2(x, y),
+            ));
+        }
+        with_ball(w, v2(-9.0, 0.0), Vec2::zeros())
+    };
+    let goal = v2(52.5, 0.0);
+    let w = setup(&[(-2.0, 12.0)]);
+    let t = Tackle::to_teammate(&w, goal);
+    assert!(
+        t.dir > 20.0 && t.dir <= 90.0,
+        "toward the teammate on the left: {}",
+        t.dir
+    );
+    let straight = Tackle::toward(&w, goal);
+    assert!(straight.dir.abs() < 1e-9, "{}", straight.dir);
+    let alone = setup(&[]);
+    assert!(Tackle::to_teammate(&alone, goal).dir.abs() < 1e-9);
+}
+
 /// Blocking a dribbler: from beside the ball I run to a point on its way to our goal;
 /// already in its way, I come straight at the ball.
 #[test]

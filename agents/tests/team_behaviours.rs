@@ -378,3 +378,67 @@ fn open_spot_leaves_a_marked_spot_for_the_gap() {
             .contains(Point::new(marked.x, marked.y))
     );
 }
+
+/// A receiver who heard the passer's say goes to meet the pass, though getting open
+/// (and the passer standing next to the ball in the interception table) would take
+/// it elsewhere; without the say it does not; a pass still at the passer's feet (a
+/// kick of a multi-kick pass to come) is not chased.
+#[test]
+fn a_receiver_who_heard_the_pass_meets_it() {
+    use agents::team::external::decide;
+    use agents::world::geom::v2;
+    use agents::world::objects::BallState;
+    use agents::world::{PlayerState, Team};
+    use bridge::types::Side;
+    let l = locker();
+    let st = InternalState::new(7, false, &l, false);
+    let world = |heard: bool, ball: (f64, f64), vel: (f64, f64)| {
+        let mut w = common::world(Side::Left, false, v2(10.0, -5.0), 90.0);
+        w.players_mut()
+            .push(PlayerState::new(Some(Team::Ours), Some(10), v2(-5.0, -3.0)));
+        w.players_mut().push(PlayerState::new(
+            Some(Team::Theirs),
+            Some(4),
+            v2(25.0, 10.0),
+        ));
+        w.set_ball(Some(BallState::new(v2(ball.0, ball.1), v2(vel.0, vel.1))));
+        if heard {
+            w.hear_teammate_pass(10, 7, v2(10.0, -4.0), 0);
+        }
+        w.update_before_decision();
+        w
+    };
+    let rolling = ((-3.5, -3.2), (2.0, -0.1));
+    let d = decide(&world(true, rolling.0, rolling.1), &st);
+    assert_eq!(d.label, "receive");
+    assert!(d.chasing);
+    let d = decide(&world(false, rolling.0, rolling.1), &st);
+    assert_ne!(d.label, "receive");
+    // The ball still at the passer's feet.
+    let d = decide(&world(true, (-4.6, -3.0), (0.3, 0.0)), &st);
+    assert_ne!(d.label, "receive");
+}
+
+/// A heard pass is mine only when it names me, and is forgotten once the ball is
+/// kickable to me.
+#[test]
+fn a_heard_pass_names_its_receiver_and_ends_at_my_feet() {
+    use agents::world::geom::v2;
+    use agents::world::objects::BallState;
+    use bridge::types::Side;
+    let mut w = common::world(Side::Left, false, v2(0.0, 0.0), 0.0);
+    w.hear_teammate_pass(10, 8, v2(1.0, 1.0), 0);
+    assert!(w.pass_for_me().is_none(), "a pass to number 8");
+    w.hear_teammate_pass(7, 7, v2(1.0, 1.0), 0);
+    assert!(w.pass_for_me().is_none(), "my own say");
+    w.hear_teammate_pass(10, 7, v2(f64::NAN, 1.0), 0);
+    assert!(w.pass_for_me().is_none(), "a target that is not a number");
+    w.hear_teammate_pass(10, 7, v2(3.0, 1.0), 0);
+    assert_eq!(w.pass_for_me().map(|p| p.from), Some(10));
+    w.set_ball(Some(BallState::new(v2(5.0, 0.0), v2(-1.0, 0.0))));
+    w.update_before_decision();
+    assert!(w.pass_for_me().is_some(), "on its way");
+    w.set_ball(Some(BallState::new(v2(0.3, 0.0), v2(-0.5, 0.0))));
+    w.update_before_decision();
+    assert!(w.pass_for_me().is_none(), "at my feet");
+}

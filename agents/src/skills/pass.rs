@@ -104,15 +104,19 @@ impl Pass {
         }
     }
 
+    /// The kick that makes this pass now (`None` without a target).
+    pub fn kick(&self, w: &WorldState) -> Option<KickTo> {
+        let t = self.target(w)?;
+        Some(KickTo::new(t, KickSpeed::Arrival(self.arrival_speed)).max_kicks(self.max_kicks))
+    }
+
     pub fn execute(&self, w: &WorldState) -> Outcome {
         if let Err(e) = kickable(w) {
             return Outcome::Unable(e);
         }
-        let Some(t) = self.target(w) else {
+        let Some(kick) = self.kick(w) else {
             return Outcome::Unable(Unable::NoTarget);
         };
-        KickTo::new(t, KickSpeed::Arrival(self.arrival_speed))
-            .max_kicks(self.max_kicks)
-            .execute(w)
+        kick.execute(w)
     }
 }

@@ -98,6 +98,58 @@ impl Tackle {
         Tackle::new(best.1)
     }
 
+    /// Toward whoever of us the tackled ball reaches first: over the fan of
+    /// directions [`Tackle::toward`] searches, the ball leaves with its own velocity
+    /// plus the tackle's push ([`Tackle::power`]; rcssserver adds the accelerations of
+    /// a cycle, capped at `ball_speed_max`) and is stepped along its decaying course;
+    /// the first player within reach of it (a kickable area plus a metre a cycle,
+    /// from where each is believed, a cycle's reaction for both sides, a tie going to
+    /// them) takes it. A direction that gives it to a teammate scores by how far
+    /// upfield the teammate takes it; one that gives it to them scores least, less
+    /// the nearer to our goal; one that rolls out of the pitch lies between. With no
+    /// teammate to find, this is [`Tackle::toward`] `goal`.
+    ///
+    /// Why: toward their goal, the tackled ball rolled 20–40 m into helios-base's
+    /// midfield, which collected it 8 cycles later; 59 of 67 tackles of one game gave
+    /// the ball straight back (`.rcg` of a versus game).
+    pub fn to_teammate(w: &WorldState, goal: Vec2) -> Tackle {
+        let me = w.me();
+        let sp = &w.params().server;
+        let Some(ball) = w.ball() else {
+            return Tackle::toward(w, goal);
+        };
+        let players: Vec<(Vec2, bool)> = w
+            .teammates()
+            .filter(|t| t.confidence() > 0.3)
+            .map(|t| (t.pos.value, true))
+            .chain(
+                w.opponents()
+                    .filter(|o| o.confidence() > 0.3)
+                    .map(|o| (o.pos.value, false)),
+            )
+            .collect();
+        if !players.iter().any(|(_, ours)| *ours) {
+            return Tackle::toward(w, goal);
+        }
+        let reach = w.params().kickable_area(&me.ptype);
+        let field = w.field();
+        let bv = ball.vel_or_zero();
+        let mut best: Option<(f64, f64)> = None;
+        for k in -6..=6 {
+            let rel = f64::from(k) * 15.0;
+            let abs = norm_deg(me.body + rel);
+            let mut v = bv + crate::world::geom::polar(Tackle::power(w, rel), abs);
+            if v.norm() > sp.ball_speed_max {
+                v *= sp.ball_speed_max / v.norm();
+            }
+            let score = tackled_ball_score(w, ball.pos.value, v, &players, reach, field);
+            if best.is_none_or(|(b, _)| score > b) {
+                best = Some((score, abs));
+            }
+        }
+        best.map_or_else(|| Tackle::toward(w, goal), |(_, dir)| Tackle::new(dir))
+    }
+
     pub fn execute(&self, w: &WorldState) -> Outcome {
         if w.me().tackle_expires > 0 {
             return Outcome::Unable(Unable::Unreachable);
@@ -111,6 +163,47 @@ impl Tackle {
             }),
         }
     }
+}
+
+/// How good it is for us that the ball leaves `from` with velocity `v`: see
+/// [`Tackle::to_teammate`]. In the "we attack +x" frame of `w`.
+fn tackled_ball_score(
+    w: &WorldState,
+    from: Vec2,
+    v: Vec2,
+    players: &[(Vec2, bool)],
+    reach: f64,
+    field: &crate::world::Field,
+) -> f64 {
+    let sp = &w.params().server;
+    let (mut pos, mut vel) = (from, v);
+    for n in 1..=40u32 {
+        pos += vel;
+        vel *= sp.ball_decay;
+        if !field.in_pitch(pos) {
+            // Out: their throw-in or goal kick, or our corner; better than losing it
+            // at once, worse than keeping it.
+            return -20.0 + 0.2 * w.to_ours(pos).x;
+        }
+        let run = f64::from(n.saturating_sub(1));
+        let first = players
+            .iter()
+            .filter(|(p, _)| (*p - pos).norm() <= reach + run)
+            .min_by_key(|(_, ours)| *ours);
+        if let Some((_, ours)) = first {
+            let x = w.to_ours(pos).x;
+            return if *ours {
+                100.0 + x
+            } else {
+                -100.0 + 0.5 * (pos - w.our_goal()).norm()
+            };
+        }
+        if vel.norm() < 0.05 {
+            break;
+        }
+    }
+    // Nobody near where it stops: a loose ball, scored by where it lies.
+    0.5 * w.to_ours(pos).x
 }
 
 /// The believed ball in my body frame (x ahead, y to the left), as rcssserver's

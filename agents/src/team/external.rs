@@ -47,6 +47,9 @@ pub struct Decision {
     pub chasing: bool,
     /// I passed to this teammate, aiming at that point (absolute frame).
     pub passed_to: Option<(u8, Vec2)>,
+    /// The kick plan of that pass in play, for its later kicks (a plan of two or
+    /// three kicks leaves the ball at my feet after the first: see `agent::Agent`).
+    pub pass_kick: Option<KickTo>,
     /// A short label for logs and telemetry.
     pub label: &'static str,
 }
@@ -278,10 +281,21 @@ fn play_on(w: &WorldState, st: &InternalState, d: &mut Decision) {
         } else {
             TACKLE_PROBABILITY
         };
-        let o = Tackle::toward(w, w.their_goal())
+        let o = Tackle::to_teammate(w, w.their_goal())
             .min_probability(p)
             .execute(w);
         if set(d, o, "tackle") {
+            return;
+        }
+    }
+    // A teammate said it passed to me: the ball is mine to meet, whoever the
+    // interception table says is fastest (the passer stands at the ball for a cycle or
+    // two, and a receiver getting open walked away from the ball's path: in replays
+    // against helios-base every pass after a kick-off was picked up that way).
+    if !avoiding && receiving(w) {
+        d.chasing = true;
+        let o = Intercept::new().execute(w);
+        if set(d, o, "receive") {
             return;
         }
     }
@@ -429,6 +443,31 @@ fn should_chase(w: &WorldState, st: &InternalState) -> bool {
     (fastest && !announced) || second
 }
 
+/// A pass to me is on its way: heard from its passer, the ball moving and away from
+/// the passer's feet (a multi-kick pass is still being kicked), and no other teammate
+/// but the passer more than three cycles ahead of me to it.
+fn receiving(w: &WorldState) -> bool {
+    let Some(p) = w.pass_for_me() else {
+        return false;
+    };
+    let Some(ball) = w.ball() else {
+        return false;
+    };
+    let passer_has_it = w.teammate(p.from).is_some_and(|t| {
+        dist(t.pos.value, ball.pos.value) < w.params().kickable_area(&w.me().ptype)
+    });
+    if passer_has_it {
+        return false;
+    }
+    let table = w.interceptions();
+    let mine = table.self_cycles.unwrap_or(u32::MAX);
+    // Another teammate who will be there well before me takes it (a pass that ran
+    // past me to a second receiver, or one that was cut short).
+    table
+        .fastest_teammate
+        .is_none_or(|(u, c)| u == p.from || c + 3 >= mine)
+}
+
 fn to_point(p: Vec2) -> Point {
     Point::new(p.x, p.y)
 }
@@ -468,7 +507,9 @@ fn on_ball_choice(w: &WorldState, d: &mut Decision) -> Outcome {
     {
         d.label = "through-pass";
         d.passed_to = Some((unum, target));
-        let o = KickTo::new(target, KickSpeed::Arrival(0.8)).execute(w);
+        let kick = KickTo::new(target, KickSpeed::Arrival(0.8));
+        d.pass_kick = Some(kick);
+        let o = kick.execute(w);
         if o.is_act() {
             return o;
         }
@@ -494,7 +535,9 @@ fn on_ball_choice(w: &WorldState, d: &mut Decision) -> Outcome {
     if pass_now && let Some((unum, target, _)) = pass {
         d.label = "pass";
         d.passed_to = Some((unum, target));
-        let o = Pass::to_player(unum).execute(w);
+        let pass = Pass::to_player(unum);
+        d.pass_kick = pass.kick(w);
+        let o = pass.execute(w);
         if o.is_act() {
             return o;
         }

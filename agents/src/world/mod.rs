@@ -66,6 +66,19 @@ pub struct HeardIntent {
     pub age: u32,
 }
 
+/// A pass a teammate said it kicked to me (`TeamMessage::Pass` with my number).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeardPass {
+    /// The passer.
+    pub from: u8,
+    /// Where the ball was sent (absolute).
+    pub target: Vec2,
+    /// The server time of the kick.
+    pub cycle: u32,
+    /// Ticks since it was heard.
+    pub age: u32,
+}
+
 /// One player's interception estimate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InterceptEntry {
@@ -161,6 +174,7 @@ pub struct WorldState {
     sensor: VisualSensor,
     heard: Vec<Heard>,
     intents: [Option<HeardIntent>; 12],
+    pass_for_me: Option<HeardPass>,
     teammate_types: [Option<i32>; 12],
     opponent_types: [Option<i32>; 12],
     last_see_tick: Option<u64>,
@@ -234,6 +248,7 @@ impl WorldState {
             sensor: VisualSensor::default(),
             heard: Vec::new(),
             intents: [None; 12],
+            pass_for_me: None,
             teammate_types: [Some(0); 12],
             opponent_types: [Some(0); 12],
             last_see_tick: None,
@@ -384,6 +399,10 @@ impl WorldState {
     /// The last intention heard from teammate `unum`.
     pub fn teammate_intent(&self, unum: u8) -> Option<&HeardIntent> {
         self.intents.get(usize::from(unum))?.as_ref()
+    }
+    /// The last pass a teammate said it kicked to me, while it may still be on its way.
+    pub fn pass_for_me(&self) -> Option<&HeardPass> {
+        self.pass_for_me.as_ref()
     }
     /// The type of teammate `unum` (`None` if unknown).
     pub fn teammate_type(&self, unum: u8) -> Option<i32> {

@@ -15,8 +15,8 @@ use super::motion;
 use super::objects::{BallSource, BallState, CommandCounters, PlayerState, Seen};
 use super::sensor::{BallObs, PlayerObs, Team, VisualSensor};
 use super::{
-    BodyCommand, Commands, Field, HeardIntent, InterceptEntry, InterceptTable, SentRecord,
-    WorldState,
+    BodyCommand, Commands, Field, HeardIntent, HeardPass, InterceptEntry, InterceptTable,
+    SentRecord, WorldState,
 };
 
 /// Tracks unseen for longer are dropped (named players / unnamed ones).
@@ -24,6 +24,8 @@ const MAX_AGE_NAMED: u32 = 100;
 const MAX_AGE_UNNAMED: u32 = 20;
 /// At most this many player tracks (22 players and a few unresolved ones).
 const MAX_TRACKS: usize = 34;
+/// A heard pass to me is forgotten this many ticks after it was heard.
+pub const PASS_FOR_ME_TICKS: u32 = 30;
 
 /// `(dist_chg, dir_chg)` as a velocity relative to the viewer (rcssserver `calcVel`:
 /// `dist_chg = noisy * Quantize(v.e / actual, 0.02)`, `dir_chg = Quantize(deg(v x e /
@@ -469,6 +471,14 @@ impl WorldState {
         }
         for i in self.intents.iter_mut().flatten() {
             inc(&mut i.age);
+        }
+        if let Some(p) = self.pass_for_me.as_mut() {
+            inc(&mut p.age);
+            // A pass is on its way for at most ~3 s (a 40 m pass arriving at 1.2 m/s
+            // takes ~25 cycles); after that it was taken by someone or it stopped.
+            if p.age > PASS_FOR_ME_TICKS {
+                self.pass_for_me = None;
+            }
         }
         self.players.retain(|p| {
             p.pos.age
@@ -921,6 +931,24 @@ impl WorldState {
         }
     }
 
+    /// A teammate's say that it passed to `receiver`: kept when the receiver is me,
+    /// and forgotten when the ball is kickable to me, when play stops, or
+    /// [`PASS_FOR_ME_TICKS`] after it was heard.
+    pub fn hear_teammate_pass(&mut self, from: u8, receiver: u8, target: Vec2, cycle: u32) {
+        if self.me.unum == Some(receiver)
+            && from != receiver
+            && (1..=11).contains(&from)
+            && finite(target)
+        {
+            self.pass_for_me = Some(HeardPass {
+                from,
+                target,
+                cycle,
+                age: 0,
+            });
+        }
+    }
+
     /// A player's position told by a teammate; fills in players unseen for longer.
     pub fn hear_player_position(&mut self, ours: bool, unum: u8, pos: Vec2, cycle: u32) {
         if !(1..=11).contains(&unum) || !finite(pos) {
@@ -987,6 +1015,10 @@ impl WorldState {
             .as_ref()
             .is_some_and(|b| b.pos.age <= 3 && b.dist <= ka);
         self.me.catchable = self.catch_direction().is_some() && !self.back_pass_suspected();
+        // The pass reached me, or play stopped: it is no longer on its way.
+        if self.me.kickable || !self.game.is_play_on() {
+            self.pass_for_me = None;
+        }
         self.compute_intercepts();
         self.compute_offside_line();
     }
