@@ -56,9 +56,17 @@ mount -t tmpfs tmpfs /run/netns
 PIDS=()
 cleanup() {
   local rc=$?
-  for p in "${PIDS[@]}"; do kill "$p" 2>/dev/null || true; done
+  # Each PID is the background subshell of `on`; the program it started (through
+  # `ip netns exec`) is that subshell's child, and outlives it unless killed too.
+  for p in "${PIDS[@]}"; do
+    pkill -TERM -P "$p" 2>/dev/null || true
+    kill "$p" 2>/dev/null || true
+  done
   sleep 0.5
-  for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  for p in "${PIDS[@]}"; do
+    pkill -KILL -P "$p" 2>/dev/null || true
+    kill -9 "$p" 2>/dev/null || true
+  done
   for h in S A1 A2; do ip netns del "$h" 2>/dev/null || true; done
   if [ "$rc" -ne 0 ] || [ -n "${MULTIHOST_KEEP:-}" ]; then
     echo "multihost: logs kept in $WORK" >&2
