@@ -432,19 +432,25 @@ mod tests {
         }
     }
 
-    /// A dribble chosen afresh.
-    fn dribble() -> Decision {
+    /// The external behaviour's choice of this tick.
+    fn chosen(label: &'static str, body: BodyCommand) -> Decision {
         let mut d = Decision {
-            label: "dribble",
+            label,
             ..Decision::default()
         };
-        d.commands
-            .set_body(BodyCommand::Kick {
+        d.commands.set_body(body).unwrap();
+        d
+    }
+
+    /// A dribble chosen afresh.
+    fn dribble() -> Decision {
+        chosen(
+            "dribble",
+            BodyCommand::Kick {
                 power: 20.0,
                 dir: -60.0,
-            })
-            .unwrap();
-        d
+            },
+        )
     }
 
     /// The tick after a pass's first kick, with the ball still at my feet, the pass's
@@ -494,17 +500,13 @@ mod tests {
             w
         };
         let position = || {
-            let mut d = Decision {
-                label: "position",
-                ..Decision::default()
-            };
-            d.commands
-                .set_body(BodyCommand::Dash {
+            chosen(
+                "position",
+                BodyCommand::Dash {
                     power: 30.0,
                     dir: 180.0,
-                })
-                .unwrap();
-            d
+                },
+            )
         };
         let mut d = position();
         follow_dribble(&ball(true), 12, Some(10), &mut d);

@@ -440,6 +440,10 @@ fn to_f32(v: Vec2) -> (f32, f32) {
     (v.x as f32, v.y as f32)
 }
 
+fn from_f32(p: (f32, f32)) -> Vec2 {
+    Vec2::new(f64::from(p.0), f64::from(p.1))
+}
+
 async fn cycle(
     agent: &mut Agent,
     comm: &mut Comm,
@@ -503,22 +507,18 @@ async fn cycle(
         };
         let from = from.get();
         match h.message {
-            TeamMessage::Ball { pos, vel, cycle: c } => agent.world.hear_teammate_ball(
-                Vec2::new(f64::from(pos.0), f64::from(pos.1)),
-                Vec2::new(f64::from(vel.0), f64::from(vel.1)),
-                c,
-                0.8,
-            ),
+            TeamMessage::Ball { pos, vel, cycle: c } => {
+                agent
+                    .world
+                    .hear_teammate_ball(from_f32(pos), from_f32(vel), c, 0.8)
+            }
             TeamMessage::Intent {
                 intent,
                 target,
                 cycle: c,
-            } => agent.world.hear_teammate_intent(
-                from,
-                intent,
-                Vec2::new(f64::from(target.0), f64::from(target.1)),
-                c,
-            ),
+            } => agent
+                .world
+                .hear_teammate_intent(from, intent, from_f32(target), c),
             TeamMessage::RoleSwitch {
                 position,
                 swap_with,
@@ -535,12 +535,9 @@ async fn cycle(
                 receiver,
                 target,
                 cycle: c,
-            } => agent.world.hear_teammate_pass(
-                from,
-                receiver.get(),
-                Vec2::new(f64::from(target.0), f64::from(target.1)),
-                c,
-            ),
+            } => agent
+                .world
+                .hear_teammate_pass(from, receiver.get(), from_f32(target), c),
         }
     }
 

@@ -12,9 +12,10 @@
 //! `tackle_cycles`. This skill never asks for a foul (`foul` false): a detected foul
 //! gives the other team a free kick and a card.
 
-use crate::world::BodyCommand;
 use crate::world::WorldState;
 use crate::world::geom::{Vec2, dir_deg, norm_deg, rotate};
+use crate::world::motion;
+use crate::world::{BallState, BodyCommand};
 
 use super::body::{GoTo, StaminaPolicy};
 use super::{Outcome, Unable};
@@ -82,9 +83,7 @@ impl Tackle {
         let me = w.me();
         let want = dir_deg(goal - me.pos);
         let mut best = (f64::NEG_INFINITY, want);
-        for k in -6..=6 {
-            let rel = f64::from(k) * 15.0;
-            let abs = norm_deg(me.body + rel);
+        for (rel, abs) in fan(me.body) {
             let gain = Tackle::power(w, rel) * (abs - want).to_radians().cos();
             if gain > best.0 {
                 best = (gain, abs);
@@ -114,7 +113,6 @@ impl Tackle {
     /// the ball straight back (`.rcg` of a versus game).
     pub fn to_teammate(w: &WorldState, goal: Vec2) -> Tackle {
         let me = w.me();
-        let sp = &w.params().server;
         let Some(ball) = w.ball() else {
             return Tackle::toward(w, goal);
         };
@@ -132,17 +130,10 @@ impl Tackle {
             return Tackle::toward(w, goal);
         }
         let reach = w.params().kickable_area(&me.ptype);
-        let field = w.field();
-        let bv = ball.vel_or_zero();
         let mut best: Option<(f64, f64)> = None;
-        for k in -6..=6 {
-            let rel = f64::from(k) * 15.0;
-            let abs = norm_deg(me.body + rel);
-            let mut v = bv + crate::world::geom::polar(Tackle::power(w, rel), abs);
-            if v.norm() > sp.ball_speed_max {
-                v *= sp.ball_speed_max / v.norm();
-            }
-            let score = tackled_ball_score(w, ball.pos.value, v, &players, reach, field);
+        for (rel, abs) in fan(me.body) {
+            let push = crate::world::geom::polar(Tackle::power(w, rel), abs);
+            let score = tackled_ball_score(w, ball, push, &players, reach);
             if best.is_none_or(|(b, _)| score > b) {
                 best = Some((score, abs));
             }
@@ -165,21 +156,32 @@ impl Tackle {
     }
 }
 
-/// How good it is for us that the ball leaves `from` with velocity `v`: see
-/// [`Tackle::to_teammate`]. In the "we attack +x" frame of `w`.
+/// The tackle's fan: (direction from the body, global direction) every 15 degrees
+/// within 90 of the body.
+fn fan(body: f64) -> impl Iterator<Item = (f64, f64)> {
+    (-6..=6).map(move |k| {
+        let rel = f64::from(k) * 15.0;
+        (rel, norm_deg(body + rel))
+    })
+}
+
+/// How good it is for us that a tackle pushes `ball` by `push`: see
+/// [`Tackle::to_teammate`]. The ball is stepped by rcssserver's model
+/// ([`motion::ball_step`]: the push added to its velocity in the first step).
 fn tackled_ball_score(
     w: &WorldState,
-    from: Vec2,
-    v: Vec2,
+    ball: &BallState,
+    push: Vec2,
     players: &[(Vec2, bool)],
     reach: f64,
-    field: &crate::world::Field,
 ) -> f64 {
     let sp = &w.params().server;
-    let (mut pos, mut vel) = (from, v);
+    let field = w.field();
+    let (mut pos, mut vel) = (ball.pos.value, ball.vel_or_zero());
+    let mut accel = push;
     for n in 1..=40u32 {
-        pos += vel;
-        vel *= sp.ball_decay;
+        (pos, vel) = motion::ball_step(sp, pos, vel, accel);
+        accel = Vec2::zeros();
         if !field.in_pitch(pos) {
             // Out: their throw-in or goal kick, or our corner; better than losing it
             // at once, worse than keeping it.

@@ -23,7 +23,7 @@ use crate::skills::intercept::Intercept;
 use crate::skills::kick::{KickSpeed, KickTo};
 use crate::skills::neck::{NeckControl, SearchBall};
 use crate::skills::tackle::{self, Block, Tackle};
-use crate::skills::{Outcome, shoot};
+use crate::skills::{Outcome, Unable, shoot};
 use crate::world::{BodyCommand, Commands, Vec2, WorldState};
 
 use super::behaviours::Line;
@@ -535,9 +535,12 @@ fn on_ball_choice(w: &WorldState, d: &mut Decision) -> Outcome {
     if pass_now && let Some((unum, target, _)) = pass {
         d.label = "pass";
         d.passed_to = Some((unum, target));
-        let pass = Pass::to_player(unum);
-        d.pass_kick = pass.kick(w);
-        let o = pass.execute(w);
+        // `on_ball_choice` runs with the ball kickable, the check `Pass::execute`
+        // adds before building this same kick.
+        d.pass_kick = Pass::to_player(unum).kick(w);
+        let o = d
+            .pass_kick
+            .map_or(Outcome::Unable(Unable::NoTarget), |k| k.execute(w));
         if o.is_act() {
             return o;
         }
